@@ -1,0 +1,12 @@
+//! `wiperrs._core`: the Python face of wiperrs-core. Only conversion, validation of shapes and
+//! GIL release live here; the numerics are in the core crate.
+use pyo3::prelude::*;
+
+mod convert;
+mod errors;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
