@@ -1,0 +1,43 @@
+"""The benchmark table: rows of (section, case, implementation, time, ratio, note)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Row:
+    section: str
+    case: str
+    implementation: str
+    value: float  # in `unit`
+    unit: str
+    ratio: str = ""  # e.g. "35.2x slower than wiperrs" or "1.00 (baseline)"
+    note: str = ""
+
+
+def best_of(fn: Callable[[], object], *, repeats: int = 5, number: int = 1) -> float:
+    """Best wall time of `repeats` runs of `number` calls, in seconds per call."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / number)
+    return best
+
+
+def render(rows: list[Row]) -> str:
+    """A fixed-width text table (also valid Markdown)."""
+    head = ["section", "case", "implementation", "value", "unit", "ratio", "note"]
+    body = [
+        [r.section, r.case, r.implementation, f"{r.value:.4g}", r.unit, r.ratio, r.note]
+        for r in rows
+    ]
+    widths = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=False)]
+    line = lambda cells: "| " + " | ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True)) + " |"  # noqa: E731
+    out = [line(head), "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
+    out += [line(b) for b in body]
+    return "\n".join(out)
