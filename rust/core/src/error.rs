@@ -31,6 +31,9 @@ pub enum Error {
          (at least 2 are needed to balance the load)"
     )]
     BladeNotHeld { active: usize, iterations: usize },
+    /// A banded factorisation met a non-positive pivot (the system is singular or indefinite).
+    #[error("matrix not positive definite: pivot {pivot} is {value}")]
+    NotPositiveDefinite { pivot: usize, value: f64 },
 }
 
 /// Check that a scalar is finite and > 0.

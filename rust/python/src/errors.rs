@@ -18,7 +18,9 @@ pub fn to_pyerr(err: Error) -> PyErr {
     match err {
         Error::InvalidParameter { .. } | Error::LengthMismatch { .. } => InputError::new_err(msg),
         Error::ContactNotConverged { .. } => ConvergenceError::new_err(msg),
-        Error::BladeNotHeld { .. } => ConvergenceError::new_err(msg),
+        Error::BladeNotHeld { .. } | Error::NotPositiveDefinite { .. } => {
+            ConvergenceError::new_err(msg)
+        }
     }
 }
 
