@@ -1,3 +1,9 @@
 //! wiperrs-core: the numerical core of wiperrs (no Python here).
 pub mod error;
 pub use error::{Error, Result};
+pub mod banded;
+pub mod contact;
+pub mod profile;
+
+pub use contact::{solve_contact, BladeSpec, ContactSolution, ContactSolver};
+pub use profile::{initial_gap, ScreenShape};
