@@ -5,7 +5,7 @@ The public API is listed in ``__all__``; every quantity is in SI units.
 
 from __future__ import annotations
 
-from . import errors
+from . import analysis, errors, io
 from ._core import __version__
 from .errors import (
     ConvergenceError,
@@ -22,5 +22,7 @@ __all__ = [
     "StabilityError",
     "WiperrsError",
     "__version__",
+    "analysis",
     "errors",
+    "io",
 ]
