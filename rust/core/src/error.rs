@@ -34,6 +34,9 @@ pub enum Error {
     /// A banded factorisation met a non-positive pivot (the system is singular or indefinite).
     #[error("matrix not positive definite: pivot {pivot} is {value}")]
     NotPositiveDefinite { pivot: usize, value: f64 },
+    /// One item of a batch failed; `index` says which.
+    #[error("profile {index}: {source}")]
+    InProfile { index: usize, source: Box<Error> },
 }
 
 /// Check that a scalar is finite and > 0.

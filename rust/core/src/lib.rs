@@ -2,8 +2,10 @@
 pub mod error;
 pub use error::{Error, Result};
 pub mod banded;
+pub mod batch;
 pub mod contact;
 pub mod profile;
 
+pub use batch::{solve_contact_many, ContactBatch, ScreenKind};
 pub use contact::{solve_contact, BladeSpec, ContactSolution, ContactSolver};
 pub use profile::{initial_gap, ScreenShape};

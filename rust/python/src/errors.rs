@@ -15,7 +15,13 @@ pyo3::import_exception!(wiperrs.errors, SimulationError);
 /// Map a core error to the matching Python exception; the message keeps every number.
 pub fn to_pyerr(err: Error) -> PyErr {
     let msg = err.to_string();
-    match err {
+    // A batch item's error takes the class of its cause.
+    let mut cause = &err;
+    while let Error::InProfile { source, .. } = cause {
+        cause = source;
+    }
+    match cause {
+        Error::InProfile { .. } => WiperrsError::new_err(msg),
         Error::InvalidParameter { .. } | Error::LengthMismatch { .. } => InputError::new_err(msg),
         Error::ContactNotConverged { .. } => ConvergenceError::new_err(msg),
         Error::BladeNotHeld { .. } | Error::NotPositiveDefinite { .. } => {

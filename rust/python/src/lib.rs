@@ -2,11 +2,13 @@
 //! GIL release live here; the numerics are in the core crate.
 use pyo3::prelude::*;
 
+mod contact;
 mod convert;
 mod errors;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    contact::register(m)?;
     Ok(())
 }

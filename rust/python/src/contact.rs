@@ -1,0 +1,161 @@
+//! Binding of the static contact solver: blade scalars + NumPy arrays in, NumPy arrays out.
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use wiperrs_core::{BladeSpec, ScreenKind, ScreenShape};
+
+use crate::convert::{slice1, slice2};
+use crate::errors::{input_error, run_detached};
+
+type Solution1<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    usize,
+);
+
+type Solution2<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<bool>>,
+    Bound<'py, PyArray1<usize>>,
+);
+
+fn screen_kind(kind: &str) -> PyResult<ScreenKind> {
+    match kind {
+        "curvature" => Ok(ScreenKind::Curvature),
+        "heights" => Ok(ScreenKind::Heights),
+        other => Err(input_error(format!(
+            "screen_kind = {other:?} is invalid: allowed 'curvature' or 'heights'"
+        ))),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn blade(
+    length: f64,
+    n_nodes: usize,
+    ei: f64,
+    connector_length: f64,
+    connector_stiffness_factor: f64,
+    foundation_stiffness: f64,
+) -> BladeSpec {
+    BladeSpec {
+        length,
+        n_nodes,
+        ei,
+        connector_length,
+        connector_stiffness_factor,
+        foundation_stiffness,
+    }
+}
+
+/// One contact solve. Returns (force, pressure, deflection, initial_gap, in_contact,
+/// iterations); the node count is the length of `precurvature`.
+#[pyfunction]
+#[pyo3(signature = (*, length, ei, connector_length, connector_stiffness_factor,
+    foundation_stiffness, precurvature, screen_kind, screen, load, attachment))]
+#[allow(clippy::too_many_arguments)]
+pub fn solve_contact<'py>(
+    py: Python<'py>,
+    length: f64,
+    ei: f64,
+    connector_length: f64,
+    connector_stiffness_factor: f64,
+    foundation_stiffness: f64,
+    precurvature: PyReadonlyArray1<'py, f64>,
+    screen_kind: &str,
+    screen: PyReadonlyArray1<'py, f64>,
+    load: f64,
+    attachment: f64,
+) -> PyResult<Solution1<'py>> {
+    let kind = self::screen_kind(screen_kind)?;
+    let pre = slice1(&precurvature, "precurvature")?;
+    let scr = slice1(&screen, "screen")?;
+    let spec = blade(
+        length,
+        pre.len(),
+        ei,
+        connector_length,
+        connector_stiffness_factor,
+        foundation_stiffness,
+    );
+    let (sol, gap) = run_detached(py, || {
+        let shape = match kind {
+            ScreenKind::Curvature => ScreenShape::Curvature(scr),
+            ScreenKind::Heights => ScreenShape::Heights(scr),
+        };
+        wiperrs_core::solve_contact(&spec, pre, shape, load, attachment)
+    })?;
+    Ok((
+        sol.force.into_pyarray(py),
+        sol.pressure.into_pyarray(py),
+        sol.deflection.into_pyarray(py),
+        gap.into_pyarray(py),
+        sol.in_contact.into_pyarray(py),
+        sol.iterations,
+    ))
+}
+
+/// Contact of one blade on many screens (rows of `screens`), in parallel. Returns 2-D arrays
+/// (profiles × nodes) and the iterations per profile.
+#[pyfunction]
+#[pyo3(signature = (*, length, ei, connector_length, connector_stiffness_factor,
+    foundation_stiffness, precurvature, screen_kind, screens, load, attachment, n_threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn solve_contact_many<'py>(
+    py: Python<'py>,
+    length: f64,
+    ei: f64,
+    connector_length: f64,
+    connector_stiffness_factor: f64,
+    foundation_stiffness: f64,
+    precurvature: PyReadonlyArray1<'py, f64>,
+    screen_kind: &str,
+    screens: PyReadonlyArray2<'py, f64>,
+    load: f64,
+    attachment: f64,
+    n_threads: Option<usize>,
+) -> PyResult<Solution2<'py>> {
+    let kind = self::screen_kind(screen_kind)?;
+    let pre = slice1(&precurvature, "precurvature")?;
+    let (scr, rows, cols) = slice2(&screens, "screens")?;
+    if cols != pre.len() {
+        return Err(input_error(format!(
+            "screens has {cols} columns, expected one per node ({})",
+            pre.len()
+        )));
+    }
+    if n_threads == Some(0) {
+        return Err(input_error("n_threads = 0 is invalid: allowed >= 1 or None"));
+    }
+    let spec = blade(
+        length,
+        pre.len(),
+        ei,
+        connector_length,
+        connector_stiffness_factor,
+        foundation_stiffness,
+    );
+    let batch = run_detached(py, || {
+        wiperrs_core::solve_contact_many(&spec, pre, scr, kind, load, attachment, n_threads)
+    })?;
+    let shape = [rows, cols];
+    Ok((
+        batch.force.into_pyarray(py).reshape(shape)?,
+        batch.pressure.into_pyarray(py).reshape(shape)?,
+        batch.deflection.into_pyarray(py).reshape(shape)?,
+        batch.initial_gap.into_pyarray(py).reshape(shape)?,
+        batch.in_contact.into_pyarray(py).reshape(shape)?,
+        batch.iterations.into_pyarray(py),
+    ))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(solve_contact, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_contact_many, m)?)?;
+    Ok(())
+}
