@@ -93,6 +93,14 @@ class Blade:
         set_(self, "precurvature", scalar_or_array("precurvature", self.precurvature,
                                                    self.n_nodes))
         set_(self, "heel_radius", non_negative("heel_radius", self.heel_radius))
+        # Derived per-node arrays, computed once (read-only) so solves do not rebuild them.
+        s = np.linspace(0.0, self.length, self.n_nodes)
+        s.setflags(write=False)
+        pre = np.broadcast_to(np.asarray(self.precurvature, dtype=np.float64),
+                              (self.n_nodes,)).copy()
+        pre.setflags(write=False)
+        set_(self, "_s", s)
+        set_(self, "_precurvature_nodes", pre)
 
     def __hash__(self) -> int:
         return hash((self.length, self.n_nodes, self.ei, self.connector_length,
@@ -118,8 +126,8 @@ class Blade:
 
     @property
     def s(self) -> FloatArray:
-        """Node positions from the heel (m)."""
-        return np.linspace(0.0, self.length, self.n_nodes)
+        """Node positions from the heel (m), read-only."""
+        return self._s  # type: ignore[attr-defined]
 
     @property
     def radius(self) -> FloatArray:
@@ -127,9 +135,8 @@ class Blade:
         return self.heel_radius + self.s
 
     def precurvature_array(self) -> FloatArray:
-        """The pre-curvature as one value per node (1/m)."""
-        return np.broadcast_to(np.asarray(self.precurvature, dtype=np.float64),
-                               (self.n_nodes,)).copy()
+        """The pre-curvature as one value per node (1/m), read-only."""
+        return self._precurvature_nodes  # type: ignore[attr-defined]
 
     def characteristic_length(self) -> float:
         """Beam-on-foundation length ``(4 EI / k_f)^(1/4)`` (m): how far a point load spreads.

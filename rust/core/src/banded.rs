@@ -1,24 +1,34 @@
-//! Symmetric positive-definite banded matrices: assembly, Cholesky factorisation and solves in
-//! O(n kd^2). This is the contact solver's hot path (half-bandwidth 3 for Hermite beams).
+//! Symmetric positive-definite band matrices of half-bandwidth 3 (cubic Hermite beams with
+//! two unknowns per node): assembly, `L D L^T` factorisation and solves in O(n). This is the
+//! contact solver's hot path, so the band width is fixed and the loops are written out.
 use crate::error::{Error, Result};
 
-/// A symmetric band matrix of order `n` and half-bandwidth `kd`, lower band stored row by
-/// row: `band[i * (kd + 1) + j]` holds `A[i][i - j]` for `j = 0..=kd` (entries with `i < j`
-/// are zero padding). After [`SymBanded::factor`] the same storage holds the Cholesky factor.
+/// Half-bandwidth.
+const KD: usize = 3;
+/// Stored entries per row.
+const W: usize = KD + 1;
+/// Zero rows stored before and after the matrix so that every row, including the first and
+/// last three, runs the same branch-free loop.
+const PAD: usize = KD;
+
+/// A symmetric band matrix of order `n`, half-bandwidth 3. Row `i` stores
+/// `[A[i][i], A[i][i-1], A[i][i-2], A[i][i-3]]`. After [`SymBand3::factor`] the storage holds
+/// `L D L^T`: `D` on the diagonal, the unit lower factor off it, and `1/D` alongside so that
+/// neither factorisation nor solve divides (divisions on the dependency chain would dominate).
 #[derive(Debug, Clone, PartialEq)]
-pub struct SymBanded {
+pub struct SymBand3 {
     n: usize,
-    kd: usize,
     band: Vec<f64>,
+    inv_diag: Vec<f64>,
 }
 
-impl SymBanded {
-    /// A zero matrix of order `n`, half-bandwidth `kd`.
-    pub fn zeros(n: usize, kd: usize) -> Self {
+impl SymBand3 {
+    /// A zero matrix of order `n`.
+    pub fn zeros(n: usize) -> Self {
         Self {
             n,
-            kd,
-            band: vec![0.0; n * (kd + 1)],
+            band: vec![0.0; (n + 2 * PAD) * W],
+            inv_diag: vec![0.0; n + 2 * PAD],
         }
     }
 
@@ -26,97 +36,107 @@ impl SymBanded {
         self.n
     }
 
-    pub fn half_bandwidth(&self) -> usize {
-        self.kd
+    fn at(i: usize, offset: usize) -> usize {
+        (i + PAD) * W + offset
     }
 
     /// Entry `A[i][j]` (symmetric; zero outside the band).
     pub fn get(&self, i: usize, j: usize) -> f64 {
         let (i, j) = if i >= j { (i, j) } else { (j, i) };
-        if i - j > self.kd {
+        if i - j > KD {
             0.0
         } else {
-            self.band[i * (self.kd + 1) + (i - j)]
+            self.band[Self::at(i, i - j)]
         }
     }
 
-    /// Add `v` to `A[i][j]` (and so to `A[j][i]`); `|i - j|` must be within the band.
+    /// Add `v` to `A[i][j]` (and so to `A[j][i]`); `|i - j|` must be at most 3.
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
         let (i, j) = if i >= j { (i, j) } else { (j, i) };
-        debug_assert!(i - j <= self.kd, "entry outside the band");
-        self.band[i * (self.kd + 1) + (i - j)] += v;
+        debug_assert!(i - j <= KD, "entry outside the band");
+        self.band[Self::at(i, i - j)] += v;
     }
 
     /// Add `v` to the diagonal entry `A[i][i]`.
     pub fn add_diagonal(&mut self, i: usize, v: f64) {
-        self.band[i * (self.kd + 1)] += v;
+        self.band[Self::at(i, 0)] += v;
     }
 
-    /// Overwrite this matrix with `other` (same shape), without allocating.
-    pub fn copy_from(&mut self, other: &SymBanded) {
+    /// Overwrite this matrix with `other` (same order), without allocating.
+    pub fn copy_from(&mut self, other: &SymBand3) {
         self.band.copy_from_slice(&other.band);
+        self.inv_diag.copy_from_slice(&other.inv_diag);
     }
 
-    /// `y = A x`.
+    /// `y = A x` (before factorisation).
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
-        let w = self.kd + 1;
-        y.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..self.n {
-            let row = &self.band[i * w..(i + 1) * w];
-            y[i] += row[0] * x[i];
-            for j in 1..=self.kd.min(i) {
-                let a = row[j];
-                y[i] += a * x[i - j];
-                y[i - j] += a * x[i];
+        let n = self.n;
+        for i in 0..n {
+            let mut sum = self.band[Self::at(i, 0)] * x[i];
+            for k in 1..=KD {
+                if i >= k {
+                    sum += self.band[Self::at(i, k)] * x[i - k];
+                }
+                if i + k < n {
+                    sum += self.band[Self::at(i + k, k)] * x[i + k];
+                }
             }
+            y[i] = sum;
         }
     }
 
-    /// In-place Cholesky factorisation `A = L L^T`. Fails with the pivot's index and value if
-    /// the matrix is not positive definite.
+    /// In-place factorisation `A = L D L^T`. Fails with the pivot's index and value if the
+    /// matrix is not positive definite.
     pub fn factor(&mut self) -> Result<()> {
-        let w = self.kd + 1;
-        for i in 0..self.n {
-            let j0 = i.saturating_sub(self.kd);
-            for j in j0..=i {
-                // A[i][j] - sum_k L[i][k] L[j][k], k from max(j0, j - kd) to j - 1.
-                let mut sum = self.band[i * w + (i - j)];
-                let k0 = j0.max(j.saturating_sub(self.kd));
-                for k in k0..j {
-                    sum -= self.band[i * w + (i - k)] * self.band[j * w + (j - k)];
-                }
-                if i == j {
-                    if !(sum > 0.0) || !sum.is_finite() {
-                        return Err(Error::NotPositiveDefinite {
-                            pivot: i,
-                            value: sum,
-                        });
-                    }
-                    self.band[i * w] = sum.sqrt();
-                } else {
-                    self.band[i * w + (i - j)] = sum / self.band[j * w];
-                }
+        let band = &mut self.band;
+        let inv = &mut self.inv_diag;
+        for i in PAD..self.n + PAD {
+            let r = i * W;
+            // c_j = L[i][j] D[j] for j = i-3, i-2, i-1 (the padding rows give zeros).
+            let c3 = band[r + 3];
+            let l3 = c3 * inv[i - 3];
+            let c2 = band[r + 2] - c3 * band[(i - 2) * W + 1];
+            let l2 = c2 * inv[i - 2];
+            let c1 = band[r + 1] - c3 * band[(i - 1) * W + 2] - c2 * band[(i - 1) * W + 1];
+            let l1 = c1 * inv[i - 1];
+            let d = band[r] - c3 * l3 - c2 * l2 - c1 * l1;
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(Error::NotPositiveDefinite {
+                    pivot: i - PAD,
+                    value: d,
+                });
             }
+            band[r] = d;
+            band[r + 1] = l1;
+            band[r + 2] = l2;
+            band[r + 3] = l3;
+            inv[i] = 1.0 / d;
         }
         Ok(())
     }
 
-    /// Solve `L L^T x = b` in place (`b` becomes `x`), after [`SymBanded::factor`].
+    /// Solve `L D L^T x = b` in place (`b` becomes `x`), after [`SymBand3::factor`].
     pub fn solve_factored(&self, b: &mut [f64]) {
-        let w = self.kd + 1;
-        for i in 0..self.n {
-            let mut sum = b[i];
-            for k in i.saturating_sub(self.kd)..i {
-                sum -= self.band[i * w + (i - k)] * b[k];
-            }
-            b[i] = sum / self.band[i * w];
+        let n = self.n;
+        let band = &self.band;
+        // Forward: L y = b, keeping y[i-1], y[i-2], y[i-3] in registers.
+        let (mut y1, mut y2, mut y3) = (0.0, 0.0, 0.0);
+        for (i, bi) in b.iter_mut().enumerate().take(n) {
+            let r = (i + PAD) * W;
+            let y = *bi - band[r + 3] * y3 - band[r + 2] * y2 - band[r + 1] * y1;
+            *bi = y;
+            (y3, y2, y1) = (y2, y1, y);
         }
-        for i in (0..self.n).rev() {
-            let mut sum = b[i];
-            for k in (i + 1)..self.n.min(i + self.kd + 1) {
-                sum -= self.band[k * w + (k - i)] * b[k];
-            }
-            b[i] = sum / self.band[i * w];
+        // Diagonal, then backward: L^T x = y with x[i+1..=i+3] in registers.
+        let (mut x1, mut x2, mut x3) = (0.0, 0.0, 0.0);
+        for i in (0..n).rev() {
+            let k = i + PAD;
+            let x = b[i] * self.inv_diag[k]
+                - band[(k + 3) * W + 3] * x3
+                - band[(k + 2) * W + 2] * x2
+                - band[(k + 1) * W + 1] * x1;
+            b[i] = x;
+            (x3, x2, x1) = (x2, x1, x);
         }
     }
 }
@@ -126,7 +146,8 @@ mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
 
-    fn random_spd(n: usize, kd: usize, seed: u64) -> (SymBanded, DMatrix<f64>) {
+    fn random_spd(n: usize, seed: u64) -> (SymBand3, DMatrix<f64>) {
+        let kd = 3;
         let mut state = seed;
         let mut next = || {
             state = state
@@ -134,7 +155,7 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             ((state >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
         };
-        let mut a = SymBanded::zeros(n, kd);
+        let mut a = SymBand3::zeros(n);
         let mut dense = DMatrix::zeros(n, n);
         for i in 0..n {
             for j in i.saturating_sub(kd)..i {
@@ -152,8 +173,8 @@ mod tests {
 
     #[test]
     fn solve_matches_dense_cholesky() {
-        for &(n, kd) in &[(1, 0), (5, 1), (40, 3), (101, 5)] {
-            let (mut a, dense) = random_spd(n, kd, 7 + n as u64);
+        for &n in &[1, 2, 4, 5, 40, 101] {
+            let (mut a, dense) = random_spd(n, 7 + n as u64);
             let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
             let mut y = vec![0.0; n];
             a.mul_vec(&b, &mut y);
@@ -177,7 +198,7 @@ mod tests {
 
     #[test]
     fn indefinite_matrix_is_reported_with_its_pivot() {
-        let mut a = SymBanded::zeros(3, 1);
+        let mut a = SymBand3::zeros(3);
         a.add_diagonal(0, 1.0);
         a.add_diagonal(1, 1.0);
         a.add(1, 0, 2.0);
@@ -185,7 +206,7 @@ mod tests {
         match a.factor() {
             Err(Error::NotPositiveDefinite { pivot, value }) => {
                 assert_eq!(pivot, 1);
-                assert!((value + 3.0).abs() < 1e-12);
+                assert!((value + 3.0).abs() < 1e-12, "{value}");
             }
             other => panic!("expected NotPositiveDefinite, got {other:?}"),
         }

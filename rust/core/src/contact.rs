@@ -6,7 +6,7 @@
 //!
 //! Unknowns per node: deflection `w_i` (m, positive away from the screen) and the scaled
 //! rotation `phi_i = ds * w'_i` (m), which keeps the stiffness matrix well conditioned.
-use crate::banded::SymBanded;
+use crate::banded::SymBand3;
 use crate::error::{check_finite_slice, check_non_negative, check_positive, Error, Result};
 use crate::profile::{initial_gap, ScreenShape};
 
@@ -126,8 +126,11 @@ pub struct ContactSolver {
     n: usize,
     /// Foundation stiffness per node k_f * trapezoid weight (N/m).
     node_stiffness: Vec<f64>,
-    stiffness: SymBanded,
-    hessian: SymBanded,
+    stiffness: SymBand3,
+    hessian: SymBand3,
+    /// `K + D` with every node active, factored once: the first Newton step of every solve,
+    /// and the only one whenever the whole lip touches.
+    full_contact: SymBand3,
     /// Unit-load vector of the point load at s_a (Hermite shape functions).
     load_shape: Vec<f64>,
     foundation_stiffness: f64,
@@ -149,7 +152,7 @@ impl ContactSolver {
         let s_a = attachment * blade.length;
         let ei = blade.element_ei(s_a);
         let ndof = 2 * n;
-        let mut stiffness = SymBanded::zeros(ndof, 3);
+        let mut stiffness = SymBand3::zeros(ndof);
         // Element stiffness in (w, phi = ds w') for a Hermite cubic: EI/ds^3 times this.
         const KE: [[f64; 4]; 4] = [
             [12.0, 6.0, -12.0, 6.0],
@@ -176,9 +179,15 @@ impl ContactSolver {
         load_shape[2 * e + 1] = xi - 2.0 * xi * xi + xi * xi * xi;
         load_shape[2 * e + 2] = 3.0 * xi * xi - 2.0 * xi * xi * xi;
         load_shape[2 * e + 3] = -xi * xi + xi * xi * xi;
+        let mut full_contact = stiffness.clone();
+        for (i, &k) in node_stiffness.iter().enumerate() {
+            full_contact.add_diagonal(2 * i, k);
+        }
+        full_contact.factor()?;
         Ok(Self {
             n,
             node_stiffness,
+            full_contact,
             hessian: stiffness.clone(),
             stiffness,
             load_shape,
@@ -203,13 +212,21 @@ impl ContactSolver {
     fn newton_point(&mut self, gap: &[f64], load: f64) -> Result<bool> {
         let n_active = self.active.iter().filter(|&&a| a).count();
         let exact = n_active >= 2;
-        self.hessian.copy_from(&self.stiffness);
         for i in 0..self.n {
             self.trial[2 * i] = -load * self.load_shape[2 * i];
             self.trial[2 * i + 1] = -load * self.load_shape[2 * i + 1];
             if self.active[i] {
-                self.hessian.add_diagonal(2 * i, self.node_stiffness[i]);
                 self.trial[2 * i] -= self.node_stiffness[i] * gap[i];
+            }
+        }
+        if n_active == self.n {
+            self.full_contact.solve_factored(&mut self.trial);
+            return Ok(true);
+        }
+        self.hessian.copy_from(&self.stiffness);
+        for i in 0..self.n {
+            if self.active[i] {
+                self.hessian.add_diagonal(2 * i, self.node_stiffness[i]);
             } else if !exact {
                 self.hessian
                     .add_diagonal(2 * i, 1e-9 * self.node_stiffness[i]);
@@ -332,7 +349,7 @@ impl ContactSolver {
 
 /// Total energy at `u`: bending + foundation (compression only) + load potential.
 fn energy(
-    stiffness: &SymBanded,
+    stiffness: &SymBand3,
     work: &mut [f64],
     u: &[f64],
     gap: &[f64],
