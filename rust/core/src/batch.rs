@@ -80,7 +80,10 @@ pub fn solve_contact_many(
             .collect()
     };
     let run = || -> Vec<Result<Vec<(ContactSolution, Vec<f64>)>>> {
-        (0..m.div_ceil(CHUNK)).into_par_iter().map(solve_chunk).collect()
+        (0..m.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(solve_chunk)
+            .collect()
     };
     let chunks = match threads {
         None => run(),

@@ -130,7 +130,9 @@ pub fn solve_contact_many<'py>(
         )));
     }
     if n_threads == Some(0) {
-        return Err(input_error("n_threads = 0 is invalid: allowed >= 1 or None"));
+        return Err(input_error(
+            "n_threads = 0 is invalid: allowed >= 1 or None",
+        ));
     }
     let spec = blade(
         length,
