@@ -29,6 +29,9 @@ pub struct ContactBatch {
     pub iterations: Vec<usize>,
 }
 
+/// One solved profile: the solution and its initial gap.
+type Solved = (ContactSolution, Vec<f64>);
+
 /// Profiles per rayon task: large enough to amortise the solver set-up, small enough to
 /// balance two or more threads.
 const CHUNK: usize = 16;
@@ -49,7 +52,7 @@ pub fn solve_contact_many(
     let template = ContactSolver::new(blade, attachment)?;
     let n = blade.n_nodes;
     check_finite_slice("precurvature", precurvature, n)?;
-    if screens.is_empty() || screens.len() % n != 0 {
+    if screens.is_empty() || !screens.len().is_multiple_of(n) {
         return Err(Error::LengthMismatch {
             name: "screens (profiles × n_nodes)",
             got: screens.len(),
@@ -59,7 +62,7 @@ pub fn solve_contact_many(
     let m = screens.len() / n;
     let s_a = attachment * blade.length;
     // Each task solves CHUNK consecutive profiles on its own copy of the assembled solver.
-    let solve_chunk = |c: usize| -> Result<Vec<(ContactSolution, Vec<f64>)>> {
+    let solve_chunk = |c: usize| -> Result<Vec<Solved>> {
         let mut solver = template.clone();
         (c * CHUNK..((c + 1) * CHUNK).min(m))
             .map(|p| {
@@ -79,7 +82,7 @@ pub fn solve_contact_many(
             })
             .collect()
     };
-    let run = || -> Vec<Result<Vec<(ContactSolution, Vec<f64>)>>> {
+    let run = || -> Vec<Result<Vec<Solved>>> {
         (0..m.div_ceil(CHUNK))
             .into_par_iter()
             .map(solve_chunk)

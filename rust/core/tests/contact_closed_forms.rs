@@ -1,5 +1,6 @@
 //! The contact solver against Hetényi's beam on an elastic foundation (analytic solutions of
 //! EI y'''' + k y = 0), and against the exact discrete invariants.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 use nalgebra::{Matrix4, Vector4};
 use wiperrs_core::{initial_gap, BladeSpec, ContactSolution, ContactSolver, ScreenShape};
 
@@ -256,7 +257,7 @@ fn bad_parameters_are_named() {
         .to_string();
     assert!(err.contains("load"), "{err}");
     let err = solver
-        .solve_into(&vec![0.0; 3], 1.0, &mut out)
+        .solve_into(&[0.0; 3], 1.0, &mut out)
         .unwrap_err()
         .to_string();
     assert!(err.contains("length 3, expected 308"), "{err}");
