@@ -37,6 +37,68 @@ pub enum Error {
     /// One item of a batch failed; `index` says which.
     #[error("profile {index}: {source}")]
     InProfile { index: usize, source: Box<Error> },
+    /// A name (method, friction law, ...) that is not one of the allowed ones.
+    #[error("{name} {got:?} is unknown: allowed {allowed}")]
+    UnknownName {
+        name: &'static str,
+        got: String,
+        allowed: &'static str,
+    },
+    /// A time table whose times do not increase.
+    #[error(
+        "{name}[{index}] = {value} is not after {name}[{}] = {previous}: \
+         times must be strictly increasing", .index.saturating_sub(1)
+    )]
+    NotIncreasing {
+        name: &'static str,
+        index: usize,
+        value: f64,
+        previous: f64,
+    },
+    /// An index (e.g. of a node to record) outside `0..len`.
+    #[error("{name}[{position}] = {index} is out of range: allowed 0 to {} ({len} nodes)", .len.saturating_sub(1))]
+    IndexOutOfRange {
+        name: &'static str,
+        position: usize,
+        index: usize,
+        len: usize,
+    },
+    /// The output sample interval is not a whole number of time steps.
+    #[error(
+        "sample_rate = {sample_rate} does not divide 1/dt = {}: one sample interval is \
+         {steps_per_sample} steps of dt = {dt} s, it must be a whole number", 1.0 / .dt
+    )]
+    SampleRateMismatch {
+        dt: f64,
+        sample_rate: f64,
+        steps_per_sample: f64,
+    },
+    /// A fixed time step beyond the estimated stability limit of RK4.
+    #[error(
+        "dt = {dt} s is beyond the estimated RK4 stability limit: the largest stable dt is \
+         {dt_max:.6e} s (highest chain frequency {omega_max:.6e} rad/s, largest damping and \
+         friction-slope rate {rate:.6e} 1/s); use dt <= {dt_max:.6e} s or method \"dopri5\""
+    )]
+    StepBeyondStability {
+        dt: f64,
+        dt_max: f64,
+        omega_max: f64,
+        rate: f64,
+    },
+    /// The state of a run stopped being finite.
+    #[error("the simulation became non-finite at t = {t} s, node {node} ({quantity} = {value})")]
+    NonFinite {
+        t: f64,
+        node: usize,
+        quantity: &'static str,
+        value: f64,
+    },
+    /// The adaptive integrator needed a step below its minimum 16 eps(t).
+    #[error(
+        "dopri5 step size {h:e} s fell to the minimum {h_min:e} s at t = {t} s: \
+         the error tolerance cannot be met (the run is unstable or too stiff)"
+    )]
+    StepSizeTooSmall { t: f64, h: f64, h_min: f64 },
 }
 
 /// Check that a scalar is finite and > 0.

@@ -9,3 +9,18 @@ pub mod profile;
 pub use batch::{solve_contact_many, ContactBatch, ScreenKind};
 pub use contact::{solve_contact, BladeSpec, ContactSolution, ContactSolver};
 pub use profile::{initial_gap, ScreenShape};
+pub mod chain;
+pub mod friction;
+pub mod integrate;
+pub mod isa;
+pub mod simd_math;
+pub mod stability;
+
+pub use chain::{Chain, LipParams};
+pub use friction::FrictionLaw;
+pub use integrate::{
+    simulate, stability_limit, EnergyBalance, Method, NormalForce, Options, Problem, Schedule,
+    Trajectory,
+};
+pub use isa::Isa;
+pub use stability::StabilityLimit;

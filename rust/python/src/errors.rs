@@ -23,6 +23,12 @@ pub fn to_pyerr(err: Error) -> PyErr {
     match cause {
         Error::InProfile { .. } => WiperrsError::new_err(msg),
         Error::InvalidParameter { .. } | Error::LengthMismatch { .. } => InputError::new_err(msg),
+        Error::UnknownName { .. }
+        | Error::NotIncreasing { .. }
+        | Error::IndexOutOfRange { .. }
+        | Error::SampleRateMismatch { .. } => InputError::new_err(msg),
+        Error::StepBeyondStability { .. } => StabilityError::new_err(msg),
+        Error::NonFinite { .. } | Error::StepSizeTooSmall { .. } => SimulationError::new_err(msg),
         Error::ContactNotConverged { .. } => ConvergenceError::new_err(msg),
         Error::BladeNotHeld { .. } | Error::NotPositiveDefinite { .. } => {
             ConvergenceError::new_err(msg)

@@ -1,0 +1,406 @@
+//! Friction laws `mu(v)` of the slip velocity `v` (odd, smooth), evaluated by vectorisable
+//! kernels shared by the simulation and by `FrictionLaw::mu_into` (so Python's `law.mu(v)`
+//! and the integrators agree to the bit).
+//!
+//! Every law is odd in `v`, so the kernels work on `|v|` and flip the sign for `v < 0`.
+//! `tanh y` is evaluated as `E / (E + 2)` with `E = expm1(2y)` (see [`crate::simd_math`]);
+//! the Makkar law's three tanh share one division:
+//! `g1 (tanh a - tanh b) + g4 tanh c = [2 g1 (Ea - Eb) Dc + g4 Ec Da Db] / (Da Db Dc)` with
+//! `D = E + 2` (E is clamped at tanh saturation, so no product overflows: D <= 2.4e17).
+use crate::error::{check_non_negative, check_positive, Error, Result};
+use crate::isa::{dispatch_kernel, Isa};
+use crate::simd_math::{exp_neg, fma, tanh_numerator};
+
+/// A friction law. Construct with the validating constructors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FrictionLaw {
+    /// Makkar et al. (2005):
+    /// `mu(v) = g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v`, every `g >= 0`.
+    Makkar { g: [f64; 6] },
+    /// Regularised Coulomb: `mu(v) = mu tanh(v / v_reg)`.
+    Coulomb { mu: f64, v_reg: f64 },
+    /// Exponential Stribeck with a smooth sign:
+    /// `mu(v) = (mu_c + (mu_s - mu_c) exp(-(|v|/v_s)^delta)) tanh(v / v_reg) + viscous v`.
+    ExponentialStribeck {
+        mu_s: f64,
+        mu_c: f64,
+        v_s: f64,
+        delta: f64,
+        viscous: f64,
+        v_reg: f64,
+    },
+}
+
+const MAKKAR_NAMES: [&str; 6] = ["g1", "g2", "g3", "g4", "g5", "g6"];
+
+impl FrictionLaw {
+    /// The Makkar law; each coefficient must be finite and >= 0.
+    pub fn makkar(g: [f64; 6]) -> Result<Self> {
+        for (name, &value) in MAKKAR_NAMES.iter().zip(&g) {
+            check_non_negative(name, value)?;
+        }
+        Ok(FrictionLaw::Makkar { g })
+    }
+
+    /// The reference Makkar set of the physics notes: (0.25, 100, 10, 0.1, 100, 0.01).
+    pub fn makkar_reference() -> Self {
+        FrictionLaw::Makkar {
+            g: [0.25, 100.0, 10.0, 0.1, 100.0, 0.01],
+        }
+    }
+
+    /// Regularised Coulomb `mu tanh(v / v_reg)`; `mu >= 0`, `v_reg > 0`.
+    pub fn coulomb(mu: f64, v_reg: f64) -> Result<Self> {
+        check_non_negative("mu", mu)?;
+        check_positive("v_reg", v_reg)?;
+        Ok(FrictionLaw::Coulomb { mu, v_reg })
+    }
+
+    /// Exponential Stribeck; `mu_s, mu_c, viscous >= 0`, `v_s, delta, v_reg > 0`.
+    pub fn exponential_stribeck(
+        mu_s: f64,
+        mu_c: f64,
+        v_s: f64,
+        delta: f64,
+        viscous: f64,
+        v_reg: f64,
+    ) -> Result<Self> {
+        check_non_negative("mu_s", mu_s)?;
+        check_non_negative("mu_c", mu_c)?;
+        check_positive("v_s", v_s)?;
+        check_positive("delta", delta)?;
+        check_non_negative("viscous", viscous)?;
+        check_positive("v_reg", v_reg)?;
+        Ok(FrictionLaw::ExponentialStribeck {
+            mu_s,
+            mu_c,
+            v_s,
+            delta,
+            viscous,
+            v_reg,
+        })
+    }
+
+    /// Build a law from its name (`"makkar"`, `"coulomb"`, `"exponential_stribeck"`) and its
+    /// parameters in constructor order (the binding's entry point).
+    pub fn from_parts(kind: &str, params: &[f64]) -> Result<Self> {
+        let expect = |n: usize| -> Result<()> {
+            if params.len() == n {
+                Ok(())
+            } else {
+                Err(Error::LengthMismatch {
+                    name: "friction parameters",
+                    got: params.len(),
+                    expected: n,
+                })
+            }
+        };
+        match kind {
+            "makkar" => {
+                expect(6)?;
+                let mut g = [0.0; 6];
+                g.copy_from_slice(params);
+                FrictionLaw::makkar(g)
+            }
+            "coulomb" => {
+                expect(2)?;
+                FrictionLaw::coulomb(params[0], params[1])
+            }
+            "exponential_stribeck" => {
+                expect(6)?;
+                FrictionLaw::exponential_stribeck(
+                    params[0], params[1], params[2], params[3], params[4], params[5],
+                )
+            }
+            _ => Err(Error::UnknownName {
+                name: "friction law",
+                got: kind.to_string(),
+                allowed: "makkar, coulomb, exponential_stribeck",
+            }),
+        }
+    }
+
+    /// `mu(v)` for one slip velocity (the same arithmetic as the vector kernels).
+    pub fn mu(&self, v: f64) -> f64 {
+        with_kernel!(self, k => k.mu(v))
+    }
+
+    /// `out[i] = mu(v[i])`, vectorised for this CPU.
+    pub fn mu_into(&self, v: &[f64], out: &mut [f64]) -> Result<()> {
+        self.mu_into_with(Isa::detect(), v, out)
+    }
+
+    /// As [`FrictionLaw::mu_into`] on a chosen instruction set (falls back to the detected
+    /// one if this CPU lacks it); every instruction set gives the same bits.
+    pub fn mu_into_with(&self, isa: Isa, v: &[f64], out: &mut [f64]) -> Result<()> {
+        if v.len() != out.len() {
+            return Err(Error::LengthMismatch {
+                name: "out",
+                got: out.len(),
+                expected: v.len(),
+            });
+        }
+        with_kernel!(self, k => mu_slice(isa, k, v, out));
+        Ok(())
+    }
+
+    /// Bounds `(lo, hi)` on the slope `mu'(v)` over all `v` (rigorous, used by the
+    /// stability guard): the friction force `mu(V - x') N` adds `mu'(V - x') N` to a node's
+    /// damping.
+    pub fn slope_bounds(&self) -> (f64, f64) {
+        match *self {
+            FrictionLaw::Makkar { g } => {
+                let [g1, g2, g3, g4, g5, g6] = g;
+                // mu' = g1 (g2 s2 - g3 s3) + g4 g5 s5 + g6 with s = sech^2 in (0, 1], s2 <= s3
+                // where g2 >= g3 (so g2 s2 - g3 s3 <= (g2 - g3) s2 <= g2 - g3).
+                let top = if g2 >= g3 { g2 - g3 } else { g2 };
+                (g6 - g1 * g3, g1 * top + g4 * g5 + g6)
+            }
+            FrictionLaw::Coulomb { mu, v_reg } => (0.0, mu / v_reg),
+            FrictionLaw::ExponentialStribeck {
+                mu_s,
+                mu_c,
+                v_s,
+                delta,
+                viscous,
+                v_reg,
+            } => {
+                // mu = f(|v|) tanh(v/v_reg) + viscous v, f = mu_c + dmu exp(-y^delta),
+                // y = |v|/v_s. Then mu' = f'(|v|) tanh(|v|/v_reg) + f sech^2 / v_reg + viscous,
+                // where 0 <= f sech^2 / v_reg <= max(mu_s, mu_c) / v_reg and
+                // |f' tanh| <= |dmu| delta y^delta e^(-y^delta) / v_reg <= |dmu| delta / (e v_reg)
+                // (tanh(a) <= a); for delta >= 1 also <= |dmu| M / v_s with
+                // M = max_y delta y^(delta-1) e^(-y^delta).
+                let dmu = (mu_s - mu_c).abs();
+                let mut b = dmu * delta / (std::f64::consts::E * v_reg);
+                if delta >= 1.0 {
+                    let p = (delta - 1.0) / delta;
+                    let m = delta * p.powf(p) * (-p).exp();
+                    b = b.min(dmu * m / v_s);
+                }
+                (viscous - b, mu_s.max(mu_c) / v_reg + b + viscous)
+            }
+        }
+    }
+}
+
+/// `m` for u >= 0, `-m` for u < 0 (sign-bit xor: `mu(u) = sign(u) mu(|u|)` for an odd law,
+/// where `mu(|u|)` itself may be negative).
+#[inline(always)]
+fn odd(m: f64, u: f64) -> f64 {
+    f64::from_bits(m.to_bits() ^ (u.to_bits() & 0x8000_0000_0000_0000))
+}
+
+/// A friction kernel: `mu(u)` for one slip velocity, inlined into vector loops.
+pub(crate) trait Mu: Copy + Send + Sync {
+    fn mu(&self, u: f64) -> f64;
+}
+
+#[derive(Clone, Copy)]
+pub(crate) struct MakkarKernel {
+    two_g1: f64,
+    two_g2: f64,
+    two_g3: f64,
+    g4: f64,
+    two_g5: f64,
+    g6: f64,
+}
+
+impl Mu for MakkarKernel {
+    #[inline(always)]
+    fn mu(&self, u: f64) -> f64 {
+        let a = u.abs();
+        let e2 = tanh_numerator(self.two_g2 * a);
+        let e3 = tanh_numerator(self.two_g3 * a);
+        let e5 = tanh_numerator(self.two_g5 * a);
+        let d2 = e2 + 2.0;
+        let d3 = e3 + 2.0;
+        let d5 = e5 + 2.0;
+        let d23 = d2 * d3;
+        let num = fma(self.two_g1 * (e2 - e3), d5, self.g4 * e5 * d23);
+        odd(fma(self.g6, a, num / (d23 * d5)), u)
+    }
+}
+
+/// The Makkar law when g2 == g5 (as in the reference set): two exponentials instead of three.
+/// `g1 (tanh a - tanh b) + g4 tanh a = [2 g1 (Ea - Eb) + g4 Ea Db] / (Da Db)`.
+#[derive(Clone, Copy)]
+pub(crate) struct MakkarSharedKernel {
+    two_g1: f64,
+    two_g2: f64,
+    two_g3: f64,
+    g4: f64,
+    g6: f64,
+}
+
+impl Mu for MakkarSharedKernel {
+    #[inline(always)]
+    fn mu(&self, u: f64) -> f64 {
+        let a = u.abs();
+        let e2 = tanh_numerator(self.two_g2 * a);
+        let e3 = tanh_numerator(self.two_g3 * a);
+        let d2 = e2 + 2.0;
+        let d3 = e3 + 2.0;
+        let num = fma(self.two_g1, e2 - e3, self.g4 * e2 * d3);
+        odd(fma(self.g6, a, num / (d2 * d3)), u)
+    }
+}
+
+#[derive(Clone, Copy)]
+pub(crate) struct CoulombKernel {
+    mu: f64,
+    two_over_v_reg: f64,
+}
+
+impl Mu for CoulombKernel {
+    #[inline(always)]
+    fn mu(&self, u: f64) -> f64 {
+        let e = tanh_numerator(self.two_over_v_reg * u.abs());
+        odd(self.mu * (e / (e + 2.0)), u)
+    }
+}
+
+/// Exponential Stribeck; `D` = 1 or 2 for those integer exponents (no `powf`), 0 otherwise.
+#[derive(Clone, Copy)]
+pub(crate) struct ExpStribeckKernel<const D: u8> {
+    mu_c: f64,
+    dmu: f64,
+    inv_v_s: f64,
+    delta: f64,
+    viscous: f64,
+    two_over_v_reg: f64,
+}
+
+impl<const D: u8> Mu for ExpStribeckKernel<D> {
+    #[inline(always)]
+    fn mu(&self, u: f64) -> f64 {
+        let a = u.abs();
+        let z = a * self.inv_v_s;
+        let y = match D {
+            1 => z,
+            2 => z * z,
+            _ => z.powf(self.delta),
+        };
+        let f = fma(self.dmu, exp_neg(y), self.mu_c);
+        let e = tanh_numerator(self.two_over_v_reg * a);
+        odd(fma(f, e / (e + 2.0), self.viscous * a), u)
+    }
+}
+
+/// The kernel of a law, with its constants precomputed.
+#[derive(Clone, Copy)]
+pub(crate) enum Kernel {
+    Makkar(MakkarKernel),
+    MakkarShared(MakkarSharedKernel),
+    Coulomb(CoulombKernel),
+    Exp1(ExpStribeckKernel<1>),
+    Exp2(ExpStribeckKernel<2>),
+    ExpPow(ExpStribeckKernel<0>),
+}
+
+impl FrictionLaw {
+    pub(crate) fn kernel(&self) -> Kernel {
+        match *self {
+            FrictionLaw::Makkar { g } => {
+                let [g1, g2, g3, g4, g5, g6] = g;
+                if g2 == g5 {
+                    Kernel::MakkarShared(MakkarSharedKernel {
+                        two_g1: 2.0 * g1,
+                        two_g2: 2.0 * g2,
+                        two_g3: 2.0 * g3,
+                        g4,
+                        g6,
+                    })
+                } else {
+                    Kernel::Makkar(MakkarKernel {
+                        two_g1: 2.0 * g1,
+                        two_g2: 2.0 * g2,
+                        two_g3: 2.0 * g3,
+                        g4,
+                        two_g5: 2.0 * g5,
+                        g6,
+                    })
+                }
+            }
+            FrictionLaw::Coulomb { mu, v_reg } => Kernel::Coulomb(CoulombKernel {
+                mu,
+                two_over_v_reg: 2.0 / v_reg,
+            }),
+            FrictionLaw::ExponentialStribeck {
+                mu_s,
+                mu_c,
+                v_s,
+                delta,
+                viscous,
+                v_reg,
+            } => {
+                let p = (mu_s, mu_c, v_s, delta, viscous, v_reg);
+                if delta == 1.0 {
+                    Kernel::Exp1(exp_kernel(p))
+                } else if delta == 2.0 {
+                    Kernel::Exp2(exp_kernel(p))
+                } else {
+                    Kernel::ExpPow(exp_kernel(p))
+                }
+            }
+        }
+    }
+}
+
+fn exp_kernel<const D: u8>(
+    (mu_s, mu_c, v_s, delta, viscous, v_reg): (f64, f64, f64, f64, f64, f64),
+) -> ExpStribeckKernel<D> {
+    ExpStribeckKernel {
+        mu_c,
+        dmu: mu_s - mu_c,
+        inv_v_s: 1.0 / v_s,
+        delta,
+        viscous,
+        two_over_v_reg: 2.0 / v_reg,
+    }
+}
+
+/// Run `$body` with `$k` bound to the concrete kernel of the law `$law` (monomorphises the
+/// body once per kernel type).
+macro_rules! with_kernel {
+    ($law:expr, $k:ident => $body:expr) => {
+        match $law.kernel() {
+            $crate::friction::Kernel::Makkar(kern) => {
+                let $k = &kern;
+                $body
+            }
+            $crate::friction::Kernel::MakkarShared(kern) => {
+                let $k = &kern;
+                $body
+            }
+            $crate::friction::Kernel::Coulomb(kern) => {
+                let $k = &kern;
+                $body
+            }
+            $crate::friction::Kernel::Exp1(kern) => {
+                let $k = &kern;
+                $body
+            }
+            $crate::friction::Kernel::Exp2(kern) => {
+                let $k = &kern;
+                $body
+            }
+            $crate::friction::Kernel::ExpPow(kern) => {
+                let $k = &kern;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_kernel;
+
+#[inline(always)]
+fn mu_slice_kernel<M: Mu>(law: &M, v: &[f64], out: &mut [f64]) {
+    for (o, &u) in out.iter_mut().zip(v) {
+        *o = law.mu(u);
+    }
+}
+
+dispatch_kernel! {
+    fn mu_slice<M: Mu>(law: &M, v: &[f64], out: &mut [f64]) => mu_slice_kernel
+}
