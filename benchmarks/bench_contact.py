@@ -6,10 +6,10 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
-from _table import Row, best_of
-from peers import scipy_contact
 
 import wiperrs
+from _table import Row, best_of
+from peers import scipy_contact
 from wiperrs import Blade, Screen
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,7 +11,7 @@ import numpy as np
 from wiperrs import Blade, Screen, solve_contact
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-from peers import scipy_contact  # noqa: E402
+from peers import scipy_contact
 
 
 def test_agrees_with_scipy_solveh_banded() -> None:
