@@ -24,3 +24,7 @@ pub use integrate::{
 };
 pub use isa::Isa;
 pub use stability::StabilityLimit;
+pub mod wipe;
+pub use wipe::{
+    ArcForces, WipeChunk, WipeIntegrator, WipeMotion, WipeOptions, WipeProblem, WipeState,
+};

@@ -11,7 +11,7 @@
 //! `D = int sum (c x'^2 + c_c (x'_{i+1} - x'_i)^2) dt` (the same quadrature as the state), and
 //! the stored energy `E` at each sample; `E(t) - E(0) = W - D` up to the integration error.
 mod dopri5;
-mod rk4;
+pub(crate) mod rk4;
 pub mod schedule;
 
 use crate::chain::{Chain, LipParams};

@@ -152,7 +152,7 @@ fn all_finite(a: &[f64]) -> bool {
 }
 
 /// Work buffers of one run (allocated once).
-pub(super) struct Buffers {
+pub(crate) struct Buffers {
     pub xa: Vec<f64>,
     pub va: Vec<f64>,
     pub xb: Vec<f64>,
@@ -167,7 +167,7 @@ pub(super) struct Buffers {
 }
 
 impl Buffers {
-    fn new(n: usize, energy: bool) -> Buffers {
+    pub(crate) fn new(n: usize, energy: bool) -> Buffers {
         let e = if energy { n } else { 0 };
         Buffers {
             xa: vec![0.0; n],
@@ -221,7 +221,7 @@ fn step_kernel<M: Mu, const E: bool>(
 }
 
 dispatch_kernel! {
-    fn step<M: Mu; const E: bool>(
+    pub(crate) fn step<M: Mu; const E: bool>(
         law: &M, co: &Coef, h: f64, omega: [f64; 3], r: &[f64], nm: [&[f64]; 3],
         x: &mut [f64], v: &mut [f64], b: &mut Buffers
     ) -> bool => step_kernel
