@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use crate::contact::{BladeSpec, ContactSolution, ContactSolver};
 use crate::error::{check_finite_slice, Error, Result};
+use crate::parallel::with_threads;
 use crate::profile::{initial_gap, ScreenShape};
 
 /// How each row of a batch of screens is given.
@@ -88,18 +89,7 @@ pub fn solve_contact_many(
             .map(solve_chunk)
             .collect()
     };
-    let chunks = match threads {
-        None => run(),
-        Some(k) => rayon::ThreadPoolBuilder::new()
-            .num_threads(k.max(1))
-            .build()
-            .map_err(|_| Error::InvalidParameter {
-                name: "n_threads",
-                value: k as f64,
-                allowed: "a thread count the system can start",
-            })?
-            .install(run),
-    };
+    let chunks = with_threads(threads, run)?;
     let mut batch = ContactBatch {
         n_profiles: m,
         n_nodes: n,

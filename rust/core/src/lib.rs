@@ -4,11 +4,14 @@ pub use error::{Error, Result};
 pub mod banded;
 pub mod batch;
 pub mod contact;
+pub mod parallel;
 pub mod profile;
+pub mod sweep;
 
 pub use batch::{solve_contact_many, ContactBatch, ScreenKind};
 pub use contact::{solve_contact, BladeSpec, ContactSolution, ContactSolver};
 pub use profile::{initial_gap, ScreenShape};
+pub use sweep::{run_design, run_designs, DesignOutcome, DesignPoint};
 pub mod chain;
 pub mod friction;
 pub mod integrate;
