@@ -121,3 +121,15 @@ def test_many_equals_one_by_one_whatever_the_threads() -> None:
         many = solve_contact_many(blade, screens, 15.0, 0.45, n_threads=threads)
         np.testing.assert_array_equal(many.force, one)
     assert len(many) == 37
+
+
+def test_concurrent_solves_from_threads_agree() -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    blade = Blade.reference()
+    screens = [Screen.arc(k) for k in np.linspace(0.2, 0.8, 40)]
+    expected = [solve_contact(blade, s, 15.0).force for s in screens]
+    with ThreadPoolExecutor(4) as pool:
+        got = list(pool.map(lambda s: solve_contact(blade, s, 15.0).force, screens * 3))
+    for i, force in enumerate(got):
+        np.testing.assert_array_equal(force, expected[i % len(screens)])

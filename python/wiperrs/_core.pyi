@@ -4,6 +4,34 @@ from numpy.typing import NDArray
 
 __version__: str
 
+class ContactSolver:
+    def __new__(
+        cls,
+        *,
+        length: float,
+        n_nodes: int,
+        ei: float,
+        connector_length: float,
+        connector_stiffness_factor: float,
+        foundation_stiffness: float,
+        attachment: float,
+    ) -> ContactSolver: ...
+    def solve(
+        self,
+        *,
+        precurvature: NDArray[np.float64],
+        screen_kind: str,
+        screen: NDArray[np.float64],
+        load: float,
+    ) -> tuple[
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.bool_],
+        int,
+    ]: ...
+
 def solve_contact(
     *,
     length: float,

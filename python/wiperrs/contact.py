@@ -109,6 +109,28 @@ def _blade_args(blade: Blade) -> dict[str, Any]:
     }
 
 
+#: Assembled solvers kept per blade (by attachment point); a sweep over attachments keeps at
+#: most this many per blade.
+_SOLVERS_PER_BLADE = 16
+
+
+def _solver(blade: Blade, attachment: float) -> _core.ContactSolver:
+    """The blade's assembled solver for this attachment point, built once and kept on the
+    (immutable) blade, so repeated solves skip assembly and the full-contact factorisation."""
+    cache: dict[float, _core.ContactSolver] = blade.__dict__.setdefault("_solvers", {})
+    solver = cache.get(attachment)
+    if solver is None:
+        if len(cache) >= _SOLVERS_PER_BLADE:
+            cache.pop(next(iter(cache)))
+        solver = _core.ContactSolver(
+            length=blade.length, n_nodes=blade.n_nodes, ei=blade.ei,
+            connector_length=blade.connector_length,
+            connector_stiffness_factor=blade.connector_stiffness_factor,
+            foundation_stiffness=blade.foundation_stiffness, attachment=attachment)
+        cache[attachment] = solver
+    return solver
+
+
 def _check(blade: Blade, load: float, attachment: float) -> tuple[float, float]:
     if not isinstance(blade, Blade):
         raise InputError(f"blade must be a wiperrs.Blade, got {type(blade).__name__}")
@@ -140,10 +162,8 @@ def solve_contact(blade: Blade, screen: Screen, load: float, attachment: float =
     if not isinstance(screen, Screen):
         raise InputError(f"screen must be a wiperrs.Screen, got {type(screen).__name__}")
     kind, values = screen.resolve(blade.n_nodes)
-    force, pressure, deflection, gap, in_contact, iterations = _core.solve_contact(
-        **_blade_args(blade), screen_kind=kind, screen=values, load=load,
-        attachment=attachment,
-    )
+    force, pressure, deflection, gap, in_contact, iterations = _solver(blade, attachment).solve(
+        precurvature=blade.precurvature_array(), screen_kind=kind, screen=values, load=load)
     return Contact(
         s=blade.s, force=force, pressure=pressure, initial_gap=gap, deflection=deflection,
         in_contact=in_contact, iterations=iterations, blade=blade, screen=screen, load=load,

@@ -124,6 +124,9 @@ pub struct ContactSolution {
 #[derive(Debug, Clone)]
 pub struct ContactSolver {
     n: usize,
+    length: f64,
+    /// Attachment point (m from the heel).
+    s_a: f64,
     /// Foundation stiffness per node k_f * trapezoid weight (N/m).
     node_stiffness: Vec<f64>,
     stiffness: SymBand3,
@@ -186,6 +189,8 @@ impl ContactSolver {
         full_contact.factor()?;
         Ok(Self {
             n,
+            length: blade.length,
+            s_a,
             node_stiffness,
             full_contact,
             hessian: stiffness.clone(),
@@ -203,6 +208,21 @@ impl ContactSolver {
 
     pub fn n_nodes(&self) -> usize {
         self.n
+    }
+
+    /// Solve from the blade's pre-curvature and the screen: computes the initial gap (which
+    /// it returns) and then the contact, into `out`.
+    pub fn solve_screen(
+        &mut self,
+        precurvature: &[f64],
+        screen: ScreenShape<'_>,
+        load: f64,
+        out: &mut ContactSolution,
+    ) -> Result<Vec<f64>> {
+        check_finite_slice("precurvature", precurvature, self.n)?;
+        let gap = initial_gap(self.length, precurvature, screen, self.s_a)?;
+        self.solve_into(&gap, load, out)?;
+        Ok(gap)
     }
 
     /// Newton step from the active set `self.active`: solves
@@ -379,14 +399,7 @@ pub fn solve_contact(
     attachment: f64,
 ) -> Result<(ContactSolution, Vec<f64>)> {
     let mut solver = ContactSolver::new(blade, attachment)?;
-    check_finite_slice("precurvature", precurvature, blade.n_nodes)?;
-    let gap = initial_gap(
-        blade.length,
-        precurvature,
-        screen,
-        attachment * blade.length,
-    )?;
     let mut out = ContactSolution::default();
-    solver.solve_into(&gap, load, &mut out)?;
+    let gap = solver.solve_screen(precurvature, screen, load, &mut out)?;
     Ok((out, gap))
 }

@@ -7,11 +7,11 @@ use rayon::prelude::*;
 use crate::batch::ScreenKind;
 use crate::chain::LipParams;
 use crate::contact::{BladeSpec, ContactSolution, ContactSolver};
-use crate::error::{check_finite_slice, check_non_negative, Result};
+use crate::error::{check_non_negative, Result};
 use crate::friction::FrictionLaw;
 use crate::integrate::{simulate, NormalForce, Options, Problem, Schedule, Trajectory};
 use crate::parallel::with_threads;
-use crate::profile::{initial_gap, ScreenShape};
+use crate::profile::ScreenShape;
 
 /// One study point: blade and screen for the contact, lip and friction for the dynamics.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,20 +46,13 @@ pub struct DesignOutcome {
 pub fn run_design(design: &DesignPoint) -> Result<DesignOutcome> {
     let blade = &design.blade;
     let mut solver = ContactSolver::new(blade, design.attachment)?;
-    check_finite_slice("precurvature", &design.precurvature, blade.n_nodes)?;
     check_non_negative("heel_radius", design.heel_radius)?;
     let shape = match design.screen_kind {
         ScreenKind::Curvature => ScreenShape::Curvature(&design.screen),
         ScreenKind::Heights => ScreenShape::Heights(&design.screen),
     };
-    let gap = initial_gap(
-        blade.length,
-        &design.precurvature,
-        shape,
-        design.attachment * blade.length,
-    )?;
     let mut contact = ContactSolution::default();
-    solver.solve_into(&gap, design.load, &mut contact)?;
+    solver.solve_screen(&design.precurvature, shape, design.load, &mut contact)?;
     let ds = blade.spacing();
     let n = blade.n_nodes;
     let problem = Problem {

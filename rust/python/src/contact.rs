@@ -1,10 +1,12 @@
 //! Binding of the static contact solver: blade scalars + NumPy arrays in, NumPy arrays out.
+use std::sync::Mutex;
+
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use wiperrs_core::{BladeSpec, ScreenKind, ScreenShape};
+use wiperrs_core::{BladeSpec, ContactSolution, ScreenKind, ScreenShape};
 
 use crate::convert::{slice1, slice2};
-use crate::errors::{input_error, run_detached};
+use crate::errors::{input_error, run_detached, WiperrsError};
 
 type Solution1<'py> = (
     Bound<'py, PyArray1<f64>>,
@@ -90,14 +92,7 @@ pub fn solve_contact<'py>(
         };
         wiperrs_core::solve_contact(&spec, pre, shape, load, attachment)
     })?;
-    Ok((
-        sol.force.into_pyarray(py),
-        sol.pressure.into_pyarray(py),
-        sol.deflection.into_pyarray(py),
-        gap.into_pyarray(py),
-        sol.in_contact.into_pyarray(py),
-        sol.iterations,
-    ))
+    Ok(solution1(py, sol, gap))
 }
 
 /// Contact of one blade on many screens (rows of `screens`), in parallel. Returns 2-D arrays
@@ -156,7 +151,93 @@ pub fn solve_contact_many<'py>(
     ))
 }
 
+/// An assembled contact solver for one blade and attachment point, kept by the Python layer
+/// so that repeated solves skip the assembly and the full-contact factorisation. A mutex
+/// serialises concurrent calls from several Python threads (the GIL is released inside).
+#[pyclass(frozen, module = "wiperrs._core")]
+pub struct ContactSolver {
+    inner: Mutex<wiperrs_core::ContactSolver>,
+}
+
+#[pymethods]
+impl ContactSolver {
+    #[new]
+    #[pyo3(signature = (*, length, n_nodes, ei, connector_length, connector_stiffness_factor,
+        foundation_stiffness, attachment))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        length: f64,
+        n_nodes: usize,
+        ei: f64,
+        connector_length: f64,
+        connector_stiffness_factor: f64,
+        foundation_stiffness: f64,
+        attachment: f64,
+    ) -> PyResult<Self> {
+        let spec = blade(
+            length,
+            n_nodes,
+            ei,
+            connector_length,
+            connector_stiffness_factor,
+            foundation_stiffness,
+        );
+        let solver = run_detached(py, || wiperrs_core::ContactSolver::new(&spec, attachment))?;
+        Ok(Self {
+            inner: Mutex::new(solver),
+        })
+    }
+
+    /// Solve on one screen. Returns (force, pressure, deflection, initial_gap, in_contact,
+    /// iterations).
+    #[pyo3(signature = (*, precurvature, screen_kind, screen, load))]
+    fn solve<'py>(
+        &self,
+        py: Python<'py>,
+        precurvature: PyReadonlyArray1<'py, f64>,
+        screen_kind: &str,
+        screen: PyReadonlyArray1<'py, f64>,
+        load: f64,
+    ) -> PyResult<Solution1<'py>> {
+        let kind = self::screen_kind(screen_kind)?;
+        let pre = slice1(&precurvature, "precurvature")?;
+        let scr = slice1(&screen, "screen")?;
+        let inner = &self.inner;
+        let solved = run_detached(py, || {
+            let Ok(mut solver) = inner.lock() else {
+                return Ok(None);
+            };
+            let shape = match kind {
+                ScreenKind::Curvature => ScreenShape::Curvature(scr),
+                ScreenKind::Heights => ScreenShape::Heights(scr),
+            };
+            let mut out = ContactSolution::default();
+            let gap = solver.solve_screen(pre, shape, load, &mut out)?;
+            Ok(Some((out, gap)))
+        })?;
+        let Some((sol, gap)) = solved else {
+            return Err(WiperrsError::new_err(
+                "this contact solver was poisoned by an earlier internal error; build a new one",
+            ));
+        };
+        Ok(solution1(py, sol, gap))
+    }
+}
+
+fn solution1(py: Python<'_>, sol: ContactSolution, gap: Vec<f64>) -> Solution1<'_> {
+    (
+        sol.force.into_pyarray(py),
+        sol.pressure.into_pyarray(py),
+        sol.deflection.into_pyarray(py),
+        gap.into_pyarray(py),
+        sol.in_contact.into_pyarray(py),
+        sol.iterations,
+    )
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<ContactSolver>()?;
     m.add_function(wrap_pyfunction!(solve_contact, m)?)?;
     m.add_function(wrap_pyfunction!(solve_contact_many, m)?)?;
     Ok(())
