@@ -51,7 +51,7 @@ impl FrictionLaw {
 
     /// Regularised Coulomb `mu tanh(v / v_reg)`; `mu >= 0`, `v_reg > 0`.
     pub fn coulomb(mu: f64, v_reg: f64) -> Result<Self> {
-        check_non_negative("mu", mu)?;
+        check_non_negative("mu_c", mu)?;
         check_positive("v_reg", v_reg)?;
         Ok(FrictionLaw::Coulomb { mu, v_reg })
     }

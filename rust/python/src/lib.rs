@@ -4,11 +4,13 @@ use pyo3::prelude::*;
 
 mod contact;
 mod convert;
+mod dynamics;
 mod errors;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     contact::register(m)?;
+    dynamics::register(m)?;
     Ok(())
 }

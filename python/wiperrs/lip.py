@@ -1,0 +1,116 @@
+"""The lip of the blade as a chain of mass–spring–damper nodes (per-unit-length properties)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import FloatArray, integer_at_least, non_negative, positive
+
+#: Reference blade length (m) and node count of the paper, used by :meth:`Lip.reference`.
+REFERENCE_LENGTH = 0.65
+REFERENCE_NODES = 308
+
+
+@dataclass(frozen=True)
+class Lip:
+    """Lip properties per unit length of blade (SI), so that results keep their meaning when
+    the node count changes.
+
+    A node of length ``ds`` has mass ``m = mass * ds``, stiffness to its rest position
+    ``k = stiffness * ds`` and damping ``c = damping * ds``; neighbouring nodes are joined by
+    a spring ``coupling_stiffness / ds`` and a damper ``coupling_damping / ds`` (the coupling
+    coefficients multiply x'' along the blade in the continuum limit).
+
+    Attributes
+    ----------
+    mass
+        kg/m, > 0.
+    stiffness
+        N/m^2, > 0 (foundation stiffness of the lip in the wiping direction).
+    damping
+        N s/m^2, >= 0.
+    coupling_stiffness
+        N, >= 0.
+    coupling_damping
+        N s, >= 0.
+    """
+
+    mass: float
+    stiffness: float
+    damping: float = 0.0
+    coupling_stiffness: float = 0.0
+    coupling_damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mass", positive("mass", self.mass))
+        object.__setattr__(self, "stiffness", positive("stiffness", self.stiffness))
+        object.__setattr__(self, "damping", non_negative("damping", self.damping))
+        object.__setattr__(
+            self, "coupling_stiffness", non_negative("coupling_stiffness", self.coupling_stiffness)
+        )
+        object.__setattr__(
+            self, "coupling_damping", non_negative("coupling_damping", self.coupling_damping)
+        )
+
+    @classmethod
+    def reference(cls) -> Lip:
+        """The reference lip, tuned to the 30–50 Hz band of simulated lip vibration.
+
+        These are engineering estimates (physics notes, parameter table), not measured
+        values:
+
+        - ``mass = 0.15 kg/m`` and ``stiffness = 1e4 N/m^2`` give a node frequency
+          ``sqrt(stiffness / mass) / 2 pi = 41 Hz``, inside the 30–50 Hz band.
+        - ``coupling_stiffness = 10 * stiffness * ds^2`` with ``ds = 0.65 / 307`` (308 nodes
+          on a 0.65 m blade, ≈ 0.448 N): the neighbour spring is 10x the node's own
+          spring, which spreads the free chain's modes over 41–263 Hz.
+        - Light damping: 2 % of critical at the node frequency,
+          ``damping = 2 * 0.02 * sqrt(stiffness * mass) ≈ 1.55 N s/m^2``; rubber lips are
+          lightly damped and the self-excited heel vibration (negative friction slope) must
+          not be masked. The coupling damper has the same time constant as the node
+          damper, ``coupling_damping = coupling_stiffness * damping / stiffness``
+          (stiffness-proportional), so mode j has damping ratio ``omega_j * 1.55e-4 s / 2``:
+          2 % at 41 Hz rising to 13 % at the top mode (263 Hz), which keeps the numerically
+          least useful modes quiet.
+        """
+        mass = 0.15
+        stiffness = 1.0e4
+        ds = REFERENCE_LENGTH / (REFERENCE_NODES - 1)
+        damping = 2.0 * 0.02 * math.sqrt(stiffness * mass)
+        coupling_stiffness = 10.0 * stiffness * ds**2
+        return cls(
+            mass=mass,
+            stiffness=stiffness,
+            damping=damping,
+            coupling_stiffness=coupling_stiffness,
+            coupling_damping=coupling_stiffness * damping / stiffness,
+        )
+
+    @property
+    def node_frequency(self) -> float:
+        """Undamped frequency of one node on its own spring (Hz); independent of ``ds``."""
+        return math.sqrt(self.stiffness / self.mass) / (2.0 * math.pi)
+
+    def node_values(self, node_length: float) -> tuple[float, float, float, float, float]:
+        """Per-node ``(m, k, c, k_c, c_c)`` for nodes of length ``node_length`` (m)."""
+        ds = positive("node_length", node_length)
+        return (
+            self.mass * ds,
+            self.stiffness * ds,
+            self.damping * ds,
+            self.coupling_stiffness / ds,
+            self.coupling_damping / ds,
+        )
+
+    def mode_frequencies(self, n_nodes: int, node_length: float) -> FloatArray:
+        """Undamped free-chain mode frequencies (Hz), lowest first:
+        ``omega_j^2 = (k + 2 k_c (1 - cos(j pi / n))) / m``, j = 0 ... n-1."""
+        n = integer_at_least("n_nodes", n_nodes, 1)
+        m, k, _, kc, _ = self.node_values(node_length)
+        j = np.arange(n, dtype=np.float64)
+        omega = np.sqrt((k + 2.0 * kc * (1.0 - np.cos(j * np.pi / n))) / m)
+        out: FloatArray = omega / (2.0 * np.pi)
+        return out

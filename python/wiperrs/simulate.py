@@ -1,0 +1,537 @@
+"""Lip dynamics: the chain of mass–spring–dampers on conveyors, integrated by the Rust core.
+
+For node ``i`` (displacement ``x_i`` in the wiping direction)::
+
+    m x_i'' + c x_i' + k x_i + k_c (2x_i - x_{i-1} - x_{i+1}) + c_c (2x_i' - x_{i-1}' - x_{i+1}')
+        = mu(V_i - x_i') N_i,     V_i = omega(t) r_i,
+
+with free ends (the end nodes have one neighbour) and per-node values from the per-length
+:class:`~wiperrs.Lip`. See :func:`simulate`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal, TypeAlias
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _core
+from ._validate import FloatArray, array1, finite, positive
+from .errors import InputError
+from .friction import Coulomb, ExponentialStribeck, FrictionLaw, Stribeck
+from .lip import Lip
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+#: ``omega``: a constant (rad/s, a step at t = 0), a table ``(times, values)`` or a callable.
+Omega: TypeAlias = float | tuple[ArrayLike, ArrayLike] | Callable[[Any], Any]
+#: ``normal_force``: per node (N), or a table ``(times, forces[times, nodes])``.
+NormalForce: TypeAlias = ArrayLike | tuple[ArrayLike, ArrayLike]
+
+Method = Literal["rk4", "dopri5"]
+_METHODS = ("rk4", "dopri5")
+_MIN_RTOL = 100 * float(np.finfo(np.float64).eps)
+
+
+@dataclass(frozen=True, eq=False)
+class EnergyBalance:
+    """The energy balance of a run at each sample time (J).
+
+    ``stored - stored[0] = friction_work - dissipated`` up to the integration error (see
+    :attr:`residual`).
+
+    Attributes
+    ----------
+    friction_work
+        Work done by friction on the lip since t = 0, ``∫ sum_i mu N_i x_i' dt``.
+    dissipated
+        Energy taken by the dampers since t = 0, ``∫ sum (c x'^2 + c_c (Δx')^2) dt``.
+    stored
+        Kinetic plus elastic energy ``sum m x'^2/2 + k x^2/2 + k_c/2 sum (Δx)^2``.
+    """
+
+    friction_work: FloatArray
+    dissipated: FloatArray
+    stored: FloatArray
+
+    @property
+    def residual(self) -> FloatArray:
+        """``(stored - stored[0]) - (friction_work - dissipated)``: zero for an exact solution."""
+        out: FloatArray = (self.stored - self.stored[0]) - (self.friction_work - self.dissipated)
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class Simulation:
+    """One simulated run of the lip chain.
+
+    Attributes
+    ----------
+    t
+        Sample times (s), from 0 to the last sample time not after ``t_end``.
+    x
+        Displacements (m), shape ``(len(t), len(nodes))``.
+    v
+        Velocities (m/s), same shape.
+    nodes
+        The recorded node indices (columns of ``x`` and ``v``), 0 = heel.
+    energy
+        The energy balance, when asked for (``energy=True``), else ``None``.
+    steps, rejected_steps
+        Accepted and rejected integration steps (rejections: dopri5 only).
+    isa
+        The instruction set the core's kernels ran on (results do not depend on it).
+    normal_force, radius, omega, lip, friction, t_end, dt, sample_rate, method, node_length,
+    rtol, atol
+        The inputs (``normal_force`` and ``radius`` as validated arrays; a force table as
+        ``(times, forces)``).
+    """
+
+    t: FloatArray
+    x: FloatArray
+    v: FloatArray
+    nodes: NDArray[np.intp]
+    energy: EnergyBalance | None
+    steps: int
+    rejected_steps: int
+    isa: str
+    normal_force: FloatArray | tuple[FloatArray, FloatArray]
+    radius: FloatArray
+    omega: Omega
+    lip: Lip
+    friction: FrictionLaw
+    t_end: float
+    dt: float
+    sample_rate: float
+    method: str
+    node_length: float
+    rtol: float
+    atol: float
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes of the chain (recorded or not)."""
+        return int(self.radius.shape[0])
+
+    def column(self, node: int) -> int:
+        """Column of ``x``/``v`` holding ``node`` (negative counts from the tip)."""
+        n = self.n_nodes
+        if not -n <= node < n:
+            raise InputError(f"node = {node} is out of range: allowed -{n} to {n - 1}")
+        node %= n
+        hits = np.flatnonzero(self.nodes == node)
+        if hits.size == 0:
+            raise InputError(f"node {node} was not recorded (recorded: {self.nodes.tolist()})")
+        return int(hits[0])
+
+    def displacement(self, node: int) -> FloatArray:
+        """Displacement history of one node (m)."""
+        out: FloatArray = self.x[:, self.column(node)]
+        return out
+
+    def velocity(self, node: int) -> FloatArray:
+        """Velocity history of one node (m/s)."""
+        out: FloatArray = self.v[:, self.column(node)]
+        return out
+
+    def plot(
+        self,
+        nodes: Sequence[int] | None = None,
+        ax: Axes | None = None,
+        *,
+        quantity: Literal["x", "v"] = "x",
+        **kwargs: Any,
+    ) -> Axes:
+        """Plot displacement (mm) or velocity (mm/s) against time for some nodes.
+
+        By default the heel, the centre and the tip (each when recorded; else the recorded
+        nodes nearest them).
+        """
+        import matplotlib.pyplot as plt
+
+        if quantity not in ("x", "v"):
+            raise InputError(f"quantity = {quantity!r} is invalid: allowed 'x' or 'v'")
+        if ax is None:
+            _, ax = plt.subplots(figsize=(8, 3.5))
+        n = self.n_nodes
+        if nodes is None:
+            if self.nodes.size == 0:
+                raise InputError("no node was recorded")
+            picks: list[int] = []
+            for target in (0, (n - 1) // 2, n - 1):
+                near = int(self.nodes[np.argmin(np.abs(self.nodes - target))])
+                if near not in picks:
+                    picks.append(near)
+            nodes = picks
+        names = {0: "heel", (n - 1) // 2: "centre", n - 1: "tip"}
+        data = self.x if quantity == "x" else self.v
+        for node in nodes:
+            col = self.column(node)
+            i = int(self.nodes[col])
+            label = f"node {i}" + (f" ({names[i]})" if i in names else "")
+            ax.plot(self.t, 1e3 * data[:, col], label=label, **kwargs)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("lip displacement (mm)" if quantity == "x" else "lip velocity (mm/s)")
+        ax.legend()
+        return ax
+
+
+def _law(friction: Any) -> FrictionLaw:
+    if not isinstance(friction, (Stribeck, Coulomb, ExponentialStribeck)):
+        raise InputError(
+            "friction must be a wiperrs.Stribeck, Coulomb or ExponentialStribeck, "
+            f"got {type(friction).__name__}"
+        )
+    return friction
+
+
+def _lip(lip: Any) -> Lip:
+    if not isinstance(lip, Lip):
+        raise InputError(f"lip must be a wiperrs.Lip, got {type(lip).__name__}")
+    return lip
+
+
+def _radius(radius: ArrayLike) -> FloatArray:
+    r = array1("radius", radius)
+    if r.size == 0:
+        raise InputError("radius must hold at least one node")
+    bad = np.flatnonzero(r < 0)
+    if bad.size:
+        raise InputError(
+            f"radius[{bad[0]}] = {r[bad[0]]} is invalid: allowed >= 0 (distance from the spindle)"
+        )
+    return r
+
+
+def _node_length(node_length: float | None, r: FloatArray) -> float:
+    n = r.size
+    if node_length is not None:
+        return positive("node_length", node_length)
+    if n == 1:
+        raise InputError("node_length is required for a single node (the lip length it stands for)")
+    ds = float(r[-1] - r[0]) / (n - 1)
+    if not ds > 0:
+        raise InputError(
+            f"radius must increase from heel to tip to give the node spacing, got "
+            f"radius[0] = {r[0]}, radius[-1] = {r[-1]}; or pass node_length"
+        )
+    gaps = np.diff(r)
+    worst = float(np.max(np.abs(gaps - ds)))
+    if worst > 1e-6 * ds:
+        raise InputError(
+            f"radius is not equally spaced (spacing {gaps.min():.6g} to {gaps.max():.6g} m); "
+            "the chain needs equal node lengths: pass node_length explicitly"
+        )
+    return ds
+
+
+def _forces(
+    normal_force: NormalForce, n: int
+) -> tuple[FloatArray | tuple[FloatArray, FloatArray], NDArray[np.float64], FloatArray | None]:
+    """(as stored, 2-D rows for the core, times or None)."""
+    if isinstance(normal_force, tuple):
+        if len(normal_force) != 2:
+            raise InputError(
+                "normal_force as a tuple must be (times, forces[times, nodes]), "
+                f"got {len(normal_force)} items"
+            )
+        times = array1("normal_force times", normal_force[0])
+        try:
+            table = np.array(normal_force[1], dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError("normal_force forces must be an array of real numbers") from None
+        if table.shape != (times.size, n):
+            raise InputError(
+                f"normal_force forces has shape {table.shape}, expected "
+                f"({times.size}, {n}) (times, nodes)"
+            )
+        _check_forces(table)
+        table.setflags(write=False)
+        return (times, table), np.ascontiguousarray(table), times
+    f = array1("normal_force", normal_force, n)
+    _check_forces(f)
+    return f, np.ascontiguousarray(f.reshape(1, n)), None
+
+
+def _check_forces(f: NDArray[np.float64]) -> None:
+    bad = np.argwhere(~np.isfinite(f) | (f < 0))
+    if bad.size:
+        idx = tuple(int(i) for i in bad[0])
+        where = ", ".join(str(i) for i in idx)
+        raise InputError(
+            f"normal_force[{where}] = {f[idx]} is invalid: allowed finite values >= 0 "
+            "(zero where the lip has lifted)"
+        )
+
+
+def _grid(t_end: float, dt: float, sample_rate: float) -> int:
+    """Number of RK4 steps of the run (the core checks the same and reports mismatches)."""
+    per_sample = 1.0 / (dt * sample_rate)
+    stride = round(per_sample)
+    if stride < 1 or abs(per_sample - stride) > 1e-9 * stride:
+        raise InputError(
+            f"sample_rate = {sample_rate} does not divide 1/dt = {1.0 / dt}: one sample "
+            f"interval is {per_sample} steps of dt = {dt} s, it must be a whole number"
+        )
+    samples = int(np.floor(t_end * sample_rate * (1.0 + 1e-12)))
+    if samples < 1:
+        raise InputError(
+            f"t_end = {t_end} is invalid: allowed at least one sample interval (1/sample_rate)"
+        )
+    return samples * stride
+
+
+def _sample_callable(omega: Callable[[Any], Any], times: FloatArray) -> FloatArray:
+    """omega at `times`: one vectorised call if the callable takes arrays, else one call per
+    time."""
+    values: NDArray[np.float64] | None = None
+    try:
+        out = np.asarray(omega(times), dtype=np.float64)
+        if out.shape == times.shape:
+            values = out
+        elif out.ndim == 0:
+            values = np.full(times.shape, float(out))
+    except Exception:
+        values = None
+    if values is None:
+        values = np.empty(times.shape)
+        for j, t in enumerate(times):
+            try:
+                values[j] = float(omega(float(t)))
+            except (TypeError, ValueError) as err:
+                raise InputError(f"omega({t}) did not return a real number: {err}") from None
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        raise InputError(
+            f"omega(t) = {values[bad[0]]} at t = {times[bad[0]]} is invalid: allowed finite values"
+        )
+    return np.ascontiguousarray(values)
+
+
+def _omega(
+    omega: Omega, n_steps: int, dt: float
+) -> tuple[str, FloatArray, FloatArray | None, float | None]:
+    """(kind, values, times, spacing) for the core."""
+    if callable(omega):
+        spacing = 0.5 * dt
+        grid = np.arange(2 * n_steps + 1, dtype=np.float64) * spacing
+        return "uniform", _sample_callable(omega, grid), None, spacing
+    if isinstance(omega, tuple):
+        if len(omega) != 2:
+            raise InputError(f"omega as a tuple must be (times, values), got {len(omega)} items")
+        times = array1("omega times", omega[0])
+        values = array1("omega values", omega[1], times.size)
+        if times.size == 0:
+            raise InputError("omega times must hold at least one time")
+        if np.any(np.diff(times) <= 0):
+            i = int(np.flatnonzero(np.diff(times) <= 0)[0]) + 1
+            raise InputError(
+                f"omega times[{i}] = {times[i]} is not after times[{i - 1}] = {times[i - 1]}: "
+                "times must be strictly increasing"
+            )
+        return "table", values, times, None
+    if np.ndim(omega) != 0:
+        raise InputError(
+            "omega must be a number (rad/s), a (times, values) tuple or a callable of t"
+        )
+    return "constant", np.array([finite("omega", omega)]), None, None
+
+
+def _record(record: Sequence[int] | NDArray[np.integer[Any]] | None, n: int) -> list[int] | None:
+    if record is None:
+        return None
+    try:
+        items = list(np.asarray(record).ravel()) if isinstance(record, np.ndarray) else list(record)
+    except TypeError:
+        raise InputError("record must be a sequence of node indices") from None
+    out: list[int] = []
+    for pos, i in enumerate(items):
+        if isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)):
+            raise InputError(f"record[{pos}] = {i!r} is invalid: allowed integer node indices")
+        if not -n <= int(i) < n:
+            raise InputError(
+                f"record[{pos}] = {int(i)} is out of range: allowed -{n} to {n - 1} ({n} nodes)"
+            )
+        out.append(int(i) % n)
+    return out
+
+
+def simulate(
+    normal_force: NormalForce,
+    radius: ArrayLike,
+    omega: Omega,
+    t_end: float,
+    *,
+    lip: Lip,
+    friction: FrictionLaw,
+    dt: float,
+    sample_rate: float,
+    method: Method = "rk4",
+    record: Sequence[int] | NDArray[np.integer[Any]] | None = None,
+    x0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
+    node_length: float | None = None,
+    rtol: float = 1e-6,
+    atol: float = 1e-9,
+    energy: bool = False,
+) -> Simulation:
+    """Simulate the lip chain from ``t = 0`` to ``t_end``.
+
+    Parameters
+    ----------
+    normal_force
+        Normal force on each node (N, >= 0; zero where the lip has lifted), or a time table
+        ``(times, forces)`` with ``forces`` of shape ``(len(times), n)``, interpolated
+        linearly in time and held constant outside ``times``. A tuple is always a table.
+    radius
+        Distance of each node from the wiper spindle (m, >= 0); its length is the node count.
+        The conveyor under node ``i`` moves at ``omega(t) * radius[i]``.
+    omega
+        Wiping angular speed (rad/s): a constant (a step at ``t = 0``, the lip starting at
+        rest), a table ``(times, values)`` interpolated linearly (held outside), or a
+        callable of ``t``. A callable is sampled once, on the grid ``t = j dt/2`` (the RK4
+        stage times ``t_k`` and ``t_k + dt/2``) — called once with the array of all grid
+        times if it accepts arrays, else once per time — and interpolated linearly between
+        grid points for dopri5's stage times.
+    t_end
+        End time (s); the run stops at the last sample time not after it.
+    lip
+        Per-length lip properties.
+    friction
+        Friction law (:class:`Stribeck`, :class:`Coulomb` or :class:`ExponentialStribeck`),
+        applied to the slip ``V_i - x_i'``.
+    dt
+        RK4 time step (s). It must be within the estimated stability limit (else
+        :class:`~wiperrs.StabilityError` names the largest stable ``dt``, see
+        :func:`stable_dt`). For dopri5 it only sets the grid of a callable ``omega``.
+        ``1/dt`` must be a whole multiple of ``sample_rate``.
+    sample_rate
+        Output samples per second.
+    method
+        ``"rk4"``: fixed-step classic Runge–Kutta (fast). ``"dopri5"``: adaptive
+        Dormand–Prince 5(4) with MATLAB ode45's error control, initial step, step-size
+        limits and FSAL; the sample times come from ode45's 4th-order interpolant, the
+        end time is hit exactly (as ode45 with a vector ``tspan``). Its largest step is
+        ``0.1 * t_end``.
+    record
+        Node indices to keep (negative counts from the tip); default all.
+    x0, v0
+        Initial displacement (m) and velocity (m/s) per node; default rest.
+    node_length
+        Length of blade each node stands for (m). Required for a single node (the paper's
+        single-MSD model); otherwise defaults to the node spacing
+        ``(radius[-1] - radius[0]) / (n - 1)`` (equal spacing is checked).
+    rtol, atol
+        dopri5 tolerances (relative >= 100 eps, absolute > 0).
+    energy
+        Also integrate the energy balance (friction work, dissipation, stored energy).
+
+    Returns
+    -------
+    Simulation
+
+    Raises
+    ------
+    InputError
+        An input outside its allowed range (the message names it and the range).
+    StabilityError
+        ``dt`` beyond RK4's estimated stability limit.
+    SimulationError
+        The state became non-finite (names the time and node), or dopri5's step size fell
+        to its minimum.
+    """
+    lip = _lip(lip)
+    law = _law(friction)
+    r = _radius(radius)
+    n = r.size
+    ds = _node_length(node_length, r)
+    t_end = positive("t_end", t_end)
+    dt = positive("dt", dt)
+    sample_rate = positive("sample_rate", sample_rate)
+    if method not in _METHODS:
+        raise InputError(f"method = {method!r} is invalid: allowed 'rk4' or 'dopri5'")
+    rtol = positive("rtol", rtol)
+    atol = positive("atol", atol)
+    if method == "dopri5" and not _MIN_RTOL <= rtol < 1.0:
+        raise InputError(f"rtol = {rtol} is invalid: allowed in [2.2e-14 (100 eps), 1)")
+    stored_force, rows, force_times = _forces(normal_force, n)
+    n_steps = _grid(t_end, dt, sample_rate)
+    omega_kind, omega_values, omega_times, omega_spacing = _omega(omega, n_steps, dt)
+    x0a = np.zeros(n) if x0 is None else array1("x0", x0, n)
+    v0a = np.zeros(n) if v0 is None else array1("v0", v0, n)
+    rec = _record(record, n)
+    t, x, v, en, steps, rejected, isa = _core.simulate(
+        mass=lip.mass,
+        stiffness=lip.stiffness,
+        damping=lip.damping,
+        coupling_stiffness=lip.coupling_stiffness,
+        coupling_damping=lip.coupling_damping,
+        node_length=ds,
+        friction_kind=law._kind,
+        friction_params=law._params(),
+        radius=r,
+        forces=rows,
+        force_times=force_times,
+        omega_kind=omega_kind,
+        omega_values=omega_values,
+        omega_times=omega_times,
+        omega_spacing=omega_spacing,
+        x0=np.ascontiguousarray(x0a),
+        v0=np.ascontiguousarray(v0a),
+        method=method,
+        t_end=t_end,
+        dt=dt,
+        sample_rate=sample_rate,
+        record=rec,
+        rtol=rtol,
+        atol=atol,
+        energy=bool(energy),
+    )
+    balance = None if en is None else EnergyBalance(*en)
+    nodes = np.arange(n, dtype=np.intp) if rec is None else np.array(rec, dtype=np.intp)
+    return Simulation(
+        t=t, x=x, v=v, nodes=nodes, energy=balance, steps=steps, rejected_steps=rejected,
+        isa=isa, normal_force=stored_force, radius=r, omega=omega, lip=lip, friction=law,
+        t_end=t_end, dt=dt, sample_rate=sample_rate, method=method, node_length=ds,
+        rtol=rtol, atol=atol,
+    )
+
+
+def stable_dt(
+    normal_force: NormalForce,
+    radius: ArrayLike,
+    *,
+    lip: Lip,
+    friction: FrictionLaw,
+    node_length: float | None = None,
+) -> float:
+    """The largest RK4 time step :func:`simulate` accepts for these inputs (s).
+
+    The estimate bounds every eigenvalue of the chain linearised about any state: oscillatory
+    modes up to the top chain frequency ``sqrt((k + k_c (2 + 2 cos(pi/n))) / m)`` and real
+    modes up to ``(c + max|mu'| N_max + 4 c_c) / m`` (damping and friction slope), against
+    RK4's stability region (2.78 on the negative real axis, 2.8 for lightly damped
+    oscillation, 2.6 anywhere in the left half-plane).
+    """
+    lip = _lip(lip)
+    law = _law(friction)
+    r = _radius(radius)
+    ds = _node_length(node_length, r)
+    _, rows, _ = _forces(normal_force, r.size)
+    dt_max, _, _, _ = _core.stability_limit(
+        mass=lip.mass,
+        stiffness=lip.stiffness,
+        damping=lip.damping,
+        coupling_stiffness=lip.coupling_stiffness,
+        coupling_damping=lip.coupling_damping,
+        node_length=ds,
+        n_nodes=r.size,
+        friction_kind=law._kind,
+        friction_params=law._params(),
+        max_force=float(rows.max()),
+    )
+    return dt_max
