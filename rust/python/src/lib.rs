@@ -6,11 +6,13 @@ mod contact;
 mod convert;
 mod dynamics;
 mod errors;
+mod wipe;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     contact::register(m)?;
     dynamics::register(m)?;
+    wipe::register(m)?;
     Ok(())
 }
