@@ -1,9 +1,12 @@
 # Types of the compiled extension wiperrs._core (checked against it by mypy.stubtest in CI).
+from typing import final
+
 import numpy as np
 from numpy.typing import NDArray
 
 __version__: str
 
+@final
 class ContactSolver:
     def __new__(
         cls,
@@ -161,4 +164,30 @@ def wipe_advance(
     NDArray[np.float64],
     int,
     str,
+]: ...
+def run_designs(
+    *,
+    blades: NDArray[np.float64],
+    precurvature: NDArray[np.float64],
+    screen_kinds: list[str],
+    screens: NDArray[np.float64],
+    loads: NDArray[np.float64],
+    attachments: NDArray[np.float64],
+    heel_radii: NDArray[np.float64],
+    lips: NDArray[np.float64],
+    friction_kinds: list[str],
+    friction_params: list[list[float]],
+    omegas: NDArray[np.float64],
+    t_ends: NDArray[np.float64],
+    dts: NDArray[np.float64],
+    sample_rates: NDArray[np.float64],
+    record: list[int],
+    n_threads: int | None = None,
+) -> list[
+    tuple[
+        tuple[str, str] | None,
+        NDArray[np.float64] | None,
+        NDArray[np.float64] | None,
+        NDArray[np.float64] | None,
+    ]
 ]: ...

@@ -119,6 +119,15 @@ class Blade:
             and np.array_equal(np.asarray(self.precurvature), np.asarray(other.precurvature))
         )
 
+    def __getstate__(self) -> dict[str, Any]:
+        # The assembled contact solvers kept on the blade (see contact.py) stay behind: they
+        # are a cache of the core, rebuilt on first use wherever the blade is unpickled.
+        return {k: v for k, v in self.__dict__.items() if k != "_solvers"}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for k, v in state.items():
+            object.__setattr__(self, k, v)
+
     @property
     def ds(self) -> float:
         """Node spacing (m)."""

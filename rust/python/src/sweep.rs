@@ -1,0 +1,180 @@
+//! Binding of the design sweep: many designs as columns of arrays (one row per design), run
+//! in one GIL-free call; each design comes back with its own result or its own error.
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use wiperrs_core::{
+    BladeSpec, DesignOutcome, DesignPoint, Error, FrictionLaw, LipParams, Options, Schedule,
+    ScreenKind,
+};
+
+use crate::convert::{slice1, slice2};
+use crate::errors::{input_error, run_detached, to_pyerr};
+
+/// Per design: `(error, force, t, x)`. `error` is `None` on success, else
+/// `(exception class name, message)` and the arrays are `None`.
+type DesignReturn<'py> = (
+    Option<(String, String)>,
+    Option<Bound<'py, PyArray1<f64>>>,
+    Option<Bound<'py, PyArray1<f64>>>,
+    Option<Bound<'py, PyArray2<f64>>>,
+);
+
+fn column<'a>(arr: &'a PyReadonlyArray1<'_, f64>, name: &str, m: usize) -> PyResult<&'a [f64]> {
+    let s = slice1(arr, name)?;
+    if s.len() != m {
+        return Err(input_error(format!(
+            "{name} has length {}, expected {m}",
+            s.len()
+        )));
+    }
+    Ok(s)
+}
+
+/// Run designs: `blades` (m × 5: length, ei, connector_length, connector_stiffness_factor,
+/// foundation_stiffness), `precurvature` and `screens` (m × n), `lips` (m × 5: mass,
+/// stiffness, damping, coupling_stiffness, coupling_damping), one friction law per design,
+/// and per-design scalars. `record` is the node list kept for every design.
+#[pyfunction]
+#[pyo3(signature = (*, blades, precurvature, screen_kinds, screens, loads, attachments,
+    heel_radii, lips, friction_kinds, friction_params, omegas, t_ends, dts, sample_rates,
+    record, n_threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_designs<'py>(
+    py: Python<'py>,
+    blades: PyReadonlyArray2<'py, f64>,
+    precurvature: PyReadonlyArray2<'py, f64>,
+    screen_kinds: Vec<String>,
+    screens: PyReadonlyArray2<'py, f64>,
+    loads: PyReadonlyArray1<'py, f64>,
+    attachments: PyReadonlyArray1<'py, f64>,
+    heel_radii: PyReadonlyArray1<'py, f64>,
+    lips: PyReadonlyArray2<'py, f64>,
+    friction_kinds: Vec<String>,
+    friction_params: Vec<Vec<f64>>,
+    omegas: PyReadonlyArray1<'py, f64>,
+    t_ends: PyReadonlyArray1<'py, f64>,
+    dts: PyReadonlyArray1<'py, f64>,
+    sample_rates: PyReadonlyArray1<'py, f64>,
+    record: Vec<usize>,
+    n_threads: Option<usize>,
+) -> PyResult<Vec<DesignReturn<'py>>> {
+    let (bl, m, bcols) = slice2(&blades, "blades")?;
+    let (pre, pm, n) = slice2(&precurvature, "precurvature")?;
+    let (scr, sm, sn) = slice2(&screens, "screens")?;
+    let (lp, lm, lcols) = slice2(&lips, "lips")?;
+    if bcols != 5 || lcols != 5 || pm != m || sm != m || lm != m || sn != n {
+        return Err(input_error(format!(
+            "design arrays disagree: blades {m}×{bcols} (×5), precurvature {pm}×{n}, \
+             screens {sm}×{sn}, lips {lm}×{lcols} (×5)"
+        )));
+    }
+    if screen_kinds.len() != m || friction_kinds.len() != m || friction_params.len() != m {
+        return Err(input_error(format!(
+            "screen_kinds, friction_kinds and friction_params need {m} entries, got {}, {}, {}",
+            screen_kinds.len(),
+            friction_kinds.len(),
+            friction_params.len()
+        )));
+    }
+    if n_threads == Some(0) {
+        return Err(input_error(
+            "n_threads = 0 is invalid: allowed >= 1 or None",
+        ));
+    }
+    let loads = column(&loads, "loads", m)?;
+    let attachments = column(&attachments, "attachments", m)?;
+    let heel_radii = column(&heel_radii, "heel_radii", m)?;
+    let omegas = column(&omegas, "omegas", m)?;
+    let t_ends = column(&t_ends, "t_ends", m)?;
+    let dts = column(&dts, "dts", m)?;
+    let sample_rates = column(&sample_rates, "sample_rates", m)?;
+    // Build every design; one that cannot be built keeps its error in its slot.
+    let points: Vec<Result<DesignPoint, Error>> = (0..m)
+        .map(|k| {
+            let b = &bl[k * 5..(k + 1) * 5];
+            let l = &lp[k * 5..(k + 1) * 5];
+            let screen_kind = match screen_kinds[k].as_str() {
+                "curvature" => ScreenKind::Curvature,
+                "heights" => ScreenKind::Heights,
+                other => {
+                    return Err(Error::UnknownName {
+                        name: "screen_kind",
+                        got: other.to_string(),
+                        allowed: "curvature, heights",
+                    })
+                }
+            };
+            let mut options = Options::rk4(t_ends[k], dts[k], sample_rates[k]);
+            options.record = Some(record.clone());
+            Ok(DesignPoint {
+                blade: BladeSpec {
+                    length: b[0],
+                    n_nodes: n,
+                    ei: b[1],
+                    connector_length: b[2],
+                    connector_stiffness_factor: b[3],
+                    foundation_stiffness: b[4],
+                },
+                precurvature: pre[k * n..(k + 1) * n].to_vec(),
+                screen_kind,
+                screen: scr[k * n..(k + 1) * n].to_vec(),
+                load: loads[k],
+                attachment: attachments[k],
+                heel_radius: heel_radii[k],
+                lip: LipParams {
+                    mass: l[0],
+                    stiffness: l[1],
+                    damping: l[2],
+                    coupling_stiffness: l[3],
+                    coupling_damping: l[4],
+                },
+                friction: FrictionLaw::from_parts(&friction_kinds[k], &friction_params[k])?,
+                omega: Schedule::Constant(omegas[k]),
+                options,
+            })
+        })
+        .collect();
+    let ok: Vec<DesignPoint> = points
+        .iter()
+        .filter_map(|p| p.as_ref().ok())
+        .cloned()
+        .collect();
+    let mut ran = run_detached(py, || wiperrs_core::run_designs(&ok, n_threads))?.into_iter();
+    let outcomes: Vec<Result<DesignOutcome, Error>> = points
+        .into_iter()
+        .map(|p| match p {
+            Ok(_) => ran.next().unwrap_or(Err(Error::InvalidParameter {
+                name: "designs",
+                value: m as f64,
+                allowed: "a result for every design (internal mismatch)",
+            })),
+            Err(e) => Err(e),
+        })
+        .collect();
+    outcomes
+        .into_iter()
+        .map(|r| match r {
+            Ok(o) => {
+                let rows = o.trajectory.t.len();
+                let cols = o.trajectory.record.len();
+                Ok((
+                    None,
+                    Some(o.contact.force.into_pyarray(py)),
+                    Some(o.trajectory.t.into_pyarray(py)),
+                    Some(o.trajectory.x.into_pyarray(py).reshape([rows, cols])?),
+                ))
+            }
+            Err(e) => {
+                let err = to_pyerr(e);
+                let name = err.get_type(py).name()?.to_string();
+                let msg = err.value(py).to_string();
+                Ok((Some((name, msg)), None, None, None))
+            }
+        })
+        .collect()
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(run_designs, m)?)?;
+    Ok(())
+}
