@@ -10,6 +10,7 @@ from ._core import __version__
 from .arc import ArcContact, contact_through_arc
 from .blade import Blade, design_precurvature
 from .contact import Contact, ContactSet, solve_contact, solve_contact_many
+from .design import Design, RunResult, run
 from .errors import (
     ConvergenceError,
     InputError,
@@ -23,6 +24,7 @@ from .pattern import WipePattern
 from .screen import Screen
 from .simulate import EnergyBalance, Simulation, simulate, stable_dt
 from .surface import Surface
+from .wipe import StrokeStats, WipeProgress, WipeRun, WipeSpectrum, simulate_wipe
 
 __all__ = [
     "ArcContact",
@@ -31,18 +33,24 @@ __all__ = [
     "ContactSet",
     "ConvergenceError",
     "Coulomb",
+    "Design",
     "EnergyBalance",
     "ExponentialStribeck",
     "FrictionLaw",
     "InputError",
     "Lip",
+    "RunResult",
     "Screen",
     "Simulation",
     "SimulationError",
     "StabilityError",
     "Stribeck",
+    "StrokeStats",
     "Surface",
     "WipePattern",
+    "WipeProgress",
+    "WipeRun",
+    "WipeSpectrum",
     "WiperrsError",
     "__version__",
     "analysis",
@@ -51,7 +59,9 @@ __all__ = [
     "design_precurvature",
     "errors",
     "io",
+    "run",
     "simulate",
+    "simulate_wipe",
     "solve_contact",
     "solve_contact_many",
     "stable_dt",

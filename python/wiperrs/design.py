@@ -1,0 +1,613 @@
+"""One study point: a :class:`Design` holds everything a contact solve plus a lip simulation
+needs; TOML in and out; overrides by dotted name; :func:`run` solves and simulates it.
+
+A design file has up to five tables; a missing table or key keeps the value of
+:meth:`Design.reference`::
+
+    [blade]     # wiperrs.Blade fields; precurvature = "design" (the default), a number or
+                # one number per node
+    [screen]    # curvature = number or one per node, or heights = one per node
+    [lip]       # wiperrs.Lip fields (per unit length of blade)
+    [friction]  # law = "stribeck" (Makkar), "coulomb" or "exponential_stribeck", and its
+                # coefficients
+    [run]       # load, attachment, omega, t_end, dt, sample_rate
+
+Unknown tables and keys are refused, naming the key and the allowed ones; every value is
+validated by the class it goes to. ``wiperrs init`` writes a commented example.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from . import _toml, cases
+from . import blade as _blade
+from ._validate import FloatArray, finite, in_open_interval, positive
+from .blade import Blade, design_precurvature
+from .contact import Contact, solve_contact
+from .errors import InputError
+from .friction import Coulomb, ExponentialStribeck, FrictionLaw, Stribeck
+from .lip import Lip
+from .screen import Screen
+from .simulate import Method, Simulation, simulate
+
+__all__ = ["FRICTION_LAWS", "Design", "RunResult", "run"]
+
+#: Friction laws by their name in a design file (``[friction] law = ...``).
+FRICTION_LAWS: dict[str, type[Stribeck] | type[Coulomb] | type[ExponentialStribeck]] = {
+    "stribeck": Stribeck,
+    "coulomb": Coulomb,
+    "exponential_stribeck": ExponentialStribeck,
+}
+_LAW_ALIASES = {"makkar": "stribeck"}
+
+#: Scalar fields of a design, written in the ``[run]`` table.
+RUN_KEYS = ("load", "attachment", "omega", "t_end", "dt", "sample_rate")
+TABLES = ("blade", "screen", "lip", "friction", "run")
+_SCREEN_KEYS = ("curvature", "heights")
+#: ``precurvature = "design"``: the profile :meth:`wiperrs.Blade.reference` uses
+#: (:func:`wiperrs.design_precurvature` at the design point of :mod:`wiperrs.blade`), for the
+#: blade's own length, node count, EI and connector.
+DESIGNED = "design"
+
+_REFERENCE_RUN = {
+    "load": cases.NOMINAL_LOAD,
+    "attachment": cases.NOMINAL_ATTACHMENT,
+    "omega": 1.0,
+    "t_end": 1.0,
+    "dt": 1.0e-4,
+    "sample_rate": 2000.0,
+}
+
+#: One-line documentation of every key, written as comments by ``wiperrs init``.
+KEY_DOCS: dict[str, str] = {
+    "blade": "The blade (wiperrs.Blade). s = 0 is the heel (nearest the spindle), s = L the tip.",
+    "blade.length": "blade length L (m)",
+    "blade.n_nodes": "number of equally spaced lip nodes (the paper uses 308)",
+    "blade.ei": "bending stiffness of the spring-steel backbone EI (N m^2)",
+    "blade.connector_length": "length of the arm connector, centred on the attachment (m)",
+    "blade.connector_stiffness_factor": "EI multiplier over the connector (>= 1)",
+    "blade.foundation_stiffness": "Winkler stiffness of the rubber lip k_f (N/m^2)",
+    "blade.precurvature": ('unloaded blade curvature (1/m): "design" (the reference recipe: '
+                           "near-uniform pressure at 15 N\non a 0.5 1/m screen, plus end "
+                           "pressure), a number, or one number per node"),
+    "blade.heel_radius": "distance from the wiper spindle to the heel (m)",
+    "screen": ("The screen along the blade line: curvature = a number or one per node (1/m, "
+               "positive convex),\nor heights = one per node (m, positive towards the blade)."),
+    "screen.curvature": "screen curvature along the blade line (1/m)",
+    "screen.heights": "screen height under each node (m)",
+    "lip": "The lip chain (wiperrs.Lip), per unit length of blade.",
+    "lip.mass": "lip mass (kg/m)",
+    "lip.stiffness": "lip stiffness to its rest position in the wiping direction (N/m^2)",
+    "lip.damping": "lip damping (N s/m^2)",
+    "lip.coupling_stiffness": "stiffness coupling neighbouring nodes (N; a node pair sees it / ds)",
+    "lip.coupling_damping": "damping coupling neighbouring nodes (N s)",
+    "friction": ('Friction law mu(slip velocity): law = "stribeck" (Makkar: '
+                 "g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v),\n"
+                 '"coulomb" (mu_c, v_reg) or "exponential_stribeck" (mu_s, mu_c, v_s, delta, '
+                 "viscous, v_reg)."),
+    "friction.law": "which law",
+    "friction.g1": "Stribeck peak coefficient",
+    "friction.g2": "Stribeck peak rise (s/m)",
+    "friction.g3": "Stribeck peak fall (s/m)",
+    "friction.g4": "Coulomb level",
+    "friction.g5": "Coulomb rise (s/m)",
+    "friction.g6": "viscous slope (s/m)",
+    "friction.mu_c": "Coulomb (kinetic) coefficient",
+    "friction.mu_s": "static coefficient",
+    "friction.v_s": "Stribeck speed (m/s)",
+    "friction.delta": "Stribeck exponent",
+    "friction.viscous": "viscous coefficient (s/m)",
+    "friction.v_reg": "smooth-sign regularisation speed (m/s)",
+    "run": "The study point: arm load and where it acts, wiping speed, time grid.",
+    "run.load": "arm load (N)",
+    "run.attachment": "attachment point as a fraction of the length from the heel, in (0, 1)",
+    "run.omega": "wiping angular speed (rad/s), a step at t = 0",
+    "run.t_end": "simulated time (s)",
+    "run.dt": "RK4 time step (s)",
+    "run.sample_rate": "output samples per second (1/dt must be a whole multiple of it)",
+}
+
+
+def _law_name(law: FrictionLaw) -> str:
+    for name, cls in FRICTION_LAWS.items():
+        if type(law) is cls:
+            return name
+    raise InputError(f"friction must be a wiperrs.Stribeck, Coulomb or ExponentialStribeck, "
+                     f"got {type(law).__name__}")
+
+
+def _field_names(cls: type) -> list[str]:
+    return [f.name for f in dataclasses.fields(cls) if f.init]
+
+
+def _designed_precurvature(values: Mapping[str, Any]) -> FloatArray:
+    """The pre-curvature :meth:`wiperrs.Blade.reference` uses, for a blade with these
+    length, node count, EI and connector (the design point of :mod:`wiperrs.blade`)."""
+    return design_precurvature(
+        length=values["length"], n_nodes=values["n_nodes"], ei=values["ei"],
+        connector_length=values["connector_length"],
+        connector_stiffness_factor=values["connector_stiffness_factor"],
+        load=_blade.DESIGN_LOAD, screen_curvature=_blade.DESIGN_SCREEN_CURVATURE,
+        attachment=_blade.DESIGN_ATTACHMENT, end_curvature=_blade.DESIGN_END_CURVATURE,
+        connector_flattening=_blade.DESIGN_CONNECTOR_FLATTENING,
+    )
+
+
+def _plain(value: Any) -> Any:
+    """A value as TOML can hold it (numpy arrays and scalars to lists and floats)."""
+    if isinstance(value, np.ndarray):
+        return [float(x) for x in value.ravel()]
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def _check_types(where: str, table: Mapping[str, Any], strings: tuple[str, ...]) -> None:
+    """Refuse booleans, tables and (except for `strings` keys) strings where numbers belong."""
+    for key, value in table.items():
+        items = value if isinstance(value, list) else [value]
+        for item in items:
+            if isinstance(item, (bool, np.bool_)):
+                raise InputError(f"{where}{key} = {str(item).lower()} is invalid: allowed a "
+                                 "number")
+            if isinstance(item, (dict, list)):
+                raise InputError(f"{where}{key} is invalid: allowed a number or a flat array "
+                                 "of numbers")
+            if isinstance(item, str) and key not in strings:
+                raise InputError(f"{where}{key} = {item!r} is invalid: allowed a number")
+
+
+@dataclass(frozen=True)
+class Design:
+    """Everything one study point needs: blade, screen, arm load and attachment, lip,
+    friction, wiping speed and the time grid.
+
+    Parameters
+    ----------
+    blade, screen
+        The blade and the screen along its line (:class:`wiperrs.Blade`,
+        :class:`wiperrs.Screen`; a per-node screen must match ``blade.n_nodes``).
+    load
+        Arm load (N, > 0).
+    attachment
+        Attachment point as a fraction of the length from the heel, in (0, 1).
+    lip
+        Per-length lip properties (:class:`wiperrs.Lip`).
+    friction
+        Friction law (:class:`wiperrs.Stribeck`, :class:`wiperrs.Coulomb` or
+        :class:`wiperrs.ExponentialStribeck`).
+    omega
+        Wiping angular speed (rad/s, finite), a step at ``t = 0``.
+    t_end
+        Simulated time (s, > 0, at least one sample interval).
+    dt
+        RK4 time step (s, > 0, <= ``t_end``).
+    sample_rate
+        Output samples per second (> 0); ``1 / dt`` must be a whole multiple of it.
+    """
+
+    blade: Blade
+    screen: Screen
+    load: float
+    attachment: float
+    lip: Lip
+    friction: FrictionLaw
+    omega: float
+    t_end: float
+    dt: float
+    sample_rate: float
+
+    #: The component fields, each a table of a design file.
+    COMPONENTS: ClassVar[tuple[str, ...]] = ("blade", "screen", "lip", "friction")
+
+    def __post_init__(self) -> None:
+        for name, cls in (("blade", Blade), ("screen", Screen), ("lip", Lip)):
+            if not isinstance(getattr(self, name), cls):
+                raise InputError(f"{name} must be a wiperrs.{cls.__name__}, got "
+                                 f"{type(getattr(self, name)).__name__}")
+        _law_name(self.friction)
+        set_ = object.__setattr__
+        set_(self, "load", positive("load", self.load))
+        set_(self, "attachment", in_open_interval("attachment", self.attachment, 0.0, 1.0))
+        set_(self, "omega", finite("omega", self.omega))
+        set_(self, "t_end", positive("t_end", self.t_end))
+        set_(self, "dt", positive("dt", self.dt))
+        set_(self, "sample_rate", positive("sample_rate", self.sample_rate))
+        self.screen.resolve(self.blade.n_nodes)
+        if self.dt > self.t_end:
+            raise InputError(f"dt = {self.dt} is invalid: allowed <= t_end = {self.t_end}")
+        per_sample = 1.0 / (self.dt * self.sample_rate)
+        stride = round(per_sample)
+        if stride < 1 or abs(per_sample - stride) > 1e-9 * stride:
+            raise InputError(f"sample_rate = {self.sample_rate} is invalid: 1/dt = "
+                             f"{1.0 / self.dt:g} must be a whole multiple of it (one sample "
+                             f"interval is {per_sample:g} steps of dt)")
+        if self.t_end * self.sample_rate * (1.0 + 1e-12) < 1.0:
+            raise InputError(f"t_end = {self.t_end} is invalid: allowed at least one sample "
+                             f"interval (1/sample_rate = {1.0 / self.sample_rate:g} s)")
+
+    # --- construction -------------------------------------------------------------------
+
+    @classmethod
+    def reference(cls) -> Design:
+        """The nominal named case on the reference blade.
+
+        :meth:`wiperrs.Blade.reference` on a screen of curvature
+        :data:`wiperrs.cases.NOMINAL_CURVATURE` (0.5 1/m), 15 N at the centre (attachment
+        0.5), :meth:`wiperrs.Lip.reference`, :meth:`wiperrs.Stribeck.reference`, a step to
+        1 rad/s, 1 s simulated with RK4 steps of 1e-4 s, sampled at 2000 Hz. The blade, lip
+        and friction values are documented engineering estimates (see their docstrings).
+        """
+        return cls(
+            blade=Blade.reference(),
+            screen=Screen.arc(cases.NOMINAL_CURVATURE),
+            lip=Lip.reference(),
+            friction=Stribeck.reference(),
+            **_REFERENCE_RUN,
+        )
+
+    @classmethod
+    def from_dict(cls, doc: Mapping[str, Any], *, base: Design | None = None,
+                  source: str = "") -> Design:
+        """A design from nested tables as in a design file (see the module docstring).
+
+        Parameters
+        ----------
+        doc
+            ``{"blade": {...}, "screen": {...}, "lip": {...}, "friction": {...},
+            "run": {...}}``; missing tables and keys keep the values of ``base``.
+        base
+            The design supplying missing values (:meth:`reference` by default).
+        source
+            A name for messages (a file path).
+
+        Raises
+        ------
+        InputError
+            An unknown table or key (the message names it and lists the allowed ones), or a
+            value its class refuses (the message names the table and the key).
+        """
+        prefix = f"{source}: " if source else ""
+        if not isinstance(doc, Mapping):
+            raise InputError(f"{prefix}a design must be a table of tables, got "
+                             f"{type(doc).__name__}")
+        unknown = [k for k in doc if k not in TABLES]
+        if unknown:
+            raise InputError(f"{prefix}unknown table [{unknown[0]}]: allowed "
+                             f"{', '.join(f'[{t}]' for t in TABLES)}")
+        for table, content in doc.items():
+            if not isinstance(content, Mapping):
+                raise InputError(f"{prefix}{table} must be a table ([{table}]), got "
+                                 f"{type(content).__name__}")
+        here = (base if base is not None else cls.reference()).to_dict()
+
+        def check_keys(table: str, allowed: list[str], extra: str = "") -> None:
+            for key in doc.get(table, {}):
+                if key not in allowed:
+                    raise InputError(f"{prefix}[{table}] unknown key {key!r}: allowed "
+                                     f"{', '.join(allowed)}{extra}")
+
+        def build(table: str, make: Any, values: Mapping[str, Any]) -> Any:
+            try:
+                return make(values)
+            except InputError as exc:
+                raise InputError(f"{prefix}[{table}] {exc}") from None
+            except TypeError as exc:  # a missing required field
+                raise InputError(f"{prefix}[{table}] {exc}") from None
+
+        # blade
+        blade_keys = _field_names(Blade)
+        check_keys("blade", blade_keys)
+        blade_in = dict(doc.get("blade", {}))
+        _check_types(f"{prefix}[blade] ", blade_in, ("precurvature",))
+        blade_doc = {**here["blade"], **blade_in}
+
+        def make_blade(values: Mapping[str, Any]) -> Blade:
+            pre = values["precurvature"]
+            if isinstance(pre, str):
+                if pre != DESIGNED:
+                    raise InputError(f"precurvature = {pre!r} is invalid: allowed "
+                                     f"{DESIGNED!r}, a number or one number per node")
+                pre = _designed_precurvature(values)
+            return Blade(**{**values, "precurvature": pre})
+
+        blade = build("blade", make_blade, blade_doc)
+
+        # screen: curvature or heights, one replacing the other
+        check_keys("screen", list(_SCREEN_KEYS))
+        screen_in = dict(doc.get("screen", {}))
+        _check_types(f"{prefix}[screen] ", screen_in, ())
+        screen_doc = screen_in if screen_in else here["screen"]
+        screen = build("screen", lambda vals: Screen(**vals), screen_doc)
+
+        # lip
+        check_keys("lip", _field_names(Lip))
+        lip_in = dict(doc.get("lip", {}))
+        _check_types(f"{prefix}[lip] ", lip_in, ())
+        lip = build("lip", lambda vals: Lip(**vals), {**here["lip"], **lip_in})
+
+        # friction: the law's own coefficients
+        friction_in = dict(doc.get("friction", {}))
+        law = friction_in.pop("law", here["friction"]["law"])
+        if not isinstance(law, str) or _LAW_ALIASES.get(law, law) not in FRICTION_LAWS:
+            raise InputError(f"{prefix}[friction] law = {law!r} is invalid: allowed "
+                             f"{', '.join(repr(n) for n in FRICTION_LAWS)}")
+        law = _LAW_ALIASES.get(law, law)
+        law_cls = FRICTION_LAWS[law]
+        allowed = _field_names(law_cls)
+        for key in friction_in:
+            if key not in allowed:
+                raise InputError(f"{prefix}[friction] unknown key {key!r} for law {law!r}: "
+                                 f"allowed law, {', '.join(allowed)}")
+        _check_types(f"{prefix}[friction] ", friction_in, ())
+        base_friction = dict(here["friction"])
+        same_law = base_friction.pop("law") == law
+        friction_doc = {**(base_friction if same_law else {}), **friction_in}
+        missing = [f.name for f in dataclasses.fields(law_cls)
+                   if f.default is dataclasses.MISSING
+                   and f.default_factory is dataclasses.MISSING and f.name not in friction_doc]
+        if missing:
+            raise InputError(f"{prefix}[friction] law {law!r} needs {', '.join(missing)} "
+                             f"(its keys: {', '.join(allowed)})")
+        friction = build("friction", lambda vals: law_cls(**vals), friction_doc)
+
+        # run
+        check_keys("run", list(RUN_KEYS))
+        run_in = dict(doc.get("run", {}))
+        _check_types(f"{prefix}[run] ", run_in, ())
+        run_doc = {**here["run"], **run_in}
+        try:
+            return cls(blade=blade, screen=screen, lip=lip, friction=friction, **run_doc)
+        except InputError as exc:
+            raise InputError(f"{prefix}{exc}") from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path, *, base: Design | None = None) -> Design:
+        """Read a design file (see the module docstring; missing values from ``base``, the
+        reference design by default).
+
+        Raises
+        ------
+        InputError
+            The file cannot be read or is not valid TOML (the message has the line and
+            column), or :meth:`from_dict` refuses its content; messages start with the path.
+        """
+        p = Path(path)
+        try:
+            text = p.read_bytes().decode("utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+            raise InputError(f"{p}: cannot be read ({reason})") from None
+        try:
+            doc = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(f"{p}: invalid TOML: {exc}") from None
+        return cls.from_dict(doc, base=base, source=str(p))
+
+    # --- output -------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """The design as nested tables of plain values (what :meth:`to_toml` writes and
+        :meth:`from_dict` reads back to an equal design)."""
+        b = self.blade
+        blade: dict[str, Any] = {}
+        for name in _field_names(Blade):
+            blade[name] = _plain(getattr(b, name))
+        pre = b.precurvature_array()
+        if np.array_equal(pre, _designed_precurvature(blade)):
+            blade["precurvature"] = DESIGNED
+        elif np.all(pre == pre[0]):
+            blade["precurvature"] = float(pre[0])
+        screen: dict[str, Any] = {
+            self.screen.kind: _plain(getattr(self.screen, self.screen.kind))}
+        lip = {name: _plain(getattr(self.lip, name)) for name in _field_names(Lip)}
+        friction: dict[str, Any] = {"law": _law_name(self.friction)}
+        friction.update({name: _plain(getattr(self.friction, name))
+                         for name in _field_names(type(self.friction))})
+        run = {name: float(getattr(self, name)) for name in RUN_KEYS}
+        return {"blade": blade, "screen": screen, "lip": lip, "friction": friction,
+                "run": run}
+
+    def to_toml_string(self, *, comments: bool = True, header: str | None = None) -> str:
+        """The design file text (commented with each key's meaning and unit by default)."""
+        top = ("wiperrs design: one study point (SI units). Missing keys keep the reference\n"
+               "design's values; `wiperrs contact|simulate|spectrum FILE` runs it.")
+        return _toml.dumps(self.to_dict(), header=top if header is None else header,
+                           comments=KEY_DOCS if comments else None)
+
+    def to_toml(self, path: str | Path, *, comments: bool = True) -> Path:
+        """Write the design file (see :meth:`to_toml_string`); returns the path."""
+        p = Path(path)
+        try:
+            p.write_text(self.to_toml_string(comments=comments), encoding="utf-8")
+        except OSError as exc:
+            raise InputError(f"{p}: cannot be written ({exc.strerror or exc})") from None
+        return p
+
+    # --- overrides ----------------------------------------------------------------------
+
+    def parameter_names(self) -> list[str]:
+        """The dotted names :meth:`replace` accepts for this design (its friction law's
+        coefficients among them); ``"run.load"`` is accepted for ``"load"`` and so on."""
+        return _names(type(self.friction))
+
+    def replace(self, name: str, value: Any) -> Design:
+        """A copy with one parameter changed, by dotted name, validated.
+
+        ``design.replace("screen.curvature", 0.4)``, ``replace("load", 20.0)`` (or
+        ``"run.load"``), ``replace("blade.n_nodes", 101)`` (a ``"design"`` pre-curvature is
+        designed again for the new node count), ``replace("friction.g1", 0.3)``; whole
+        components too: ``replace("lip", Lip(...))``. Setting ``screen.curvature`` drops
+        ``screen.heights`` and the reverse; setting ``friction.law`` to another law drops the
+        old law's coefficients (give the new ones in the same :meth:`with_overrides` call, or
+        replace ``"friction"`` with a law object).
+
+        Raises
+        ------
+        InputError
+            An unknown name (the message lists the valid ones) or a refused value.
+        """
+        return self.with_overrides({name: value})
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> Design:
+        """A copy with several parameters changed by dotted name (see :meth:`replace`),
+        validated together (so ``{"friction.law": "coulomb", "friction.mu_c": 0.2}`` works).
+
+        Whole components (``"blade"``, ``"screen"``, ``"lip"``, ``"friction"`` with an
+        object) are set first, then ``friction.law``, then the other names in order.
+        """
+        if not isinstance(overrides, Mapping):
+            raise InputError(f"overrides must be a mapping of name to value, got "
+                             f"{type(overrides).__name__}")
+        components: dict[str, Any] = {}
+        dotted: list[tuple[str, str, str, Any]] = []
+        for name, value in overrides.items():
+            if not isinstance(name, str):
+                raise InputError(f"a parameter name must be a str, got {type(name).__name__}")
+            key = name[4:] if name.startswith("run.") else name
+            if key in self.COMPONENTS:
+                components[key] = value
+            elif key in RUN_KEYS:
+                dotted.append((name, "run", key, value))
+            else:
+                table, _, field = key.partition(".")
+                dotted.append((name, table, field, value))
+        out = dataclasses.replace(self, **components) if components else self
+        if not dotted:
+            return out
+        doc = out.to_dict()
+        dotted.sort(key=lambda item: (item[1], item[2]) != ("friction", "law"))
+        for name, table, field, value in dotted:
+            if table == "friction" and field == "law":
+                doc["friction"] = {"law": value}
+                continue
+            if table == "run":
+                doc["run"][field] = value
+                continue
+            valid = out._names_for(doc)
+            if f"{table}.{field}" not in valid:
+                raise InputError(f"unknown design parameter {name!r}: valid names are "
+                                 f"{', '.join(valid)}")
+            if table == "screen":
+                doc["screen"] = {field: value}
+            else:
+                doc[table][field] = value
+        return Design.from_dict(doc, base=out)
+
+    def _names_for(self, doc: Mapping[str, Mapping[str, Any]]) -> list[str]:
+        law = doc["friction"].get("law")
+        if isinstance(law, str) and _LAW_ALIASES.get(law, law) in FRICTION_LAWS:
+            return _names(FRICTION_LAWS[_LAW_ALIASES.get(law, law)])
+        return _names(type(self.friction))
+
+
+def _names(law: type) -> list[str]:
+    names = [f"blade.{n}" for n in _field_names(Blade)]
+    names += [f"screen.{n}" for n in _SCREEN_KEYS]
+    names += [f"lip.{n}" for n in _field_names(Lip)]
+    names += ["friction.law"] + [f"friction.{n}" for n in _field_names(law)]
+    return names + list(RUN_KEYS)
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """The contact and the simulation of one design (see :func:`run`).
+
+    Attributes
+    ----------
+    design
+        The design run.
+    contact
+        Its static contact (:func:`wiperrs.solve_contact`).
+    simulation
+        The lip simulation driven by the contact forces (:func:`wiperrs.simulate`).
+    """
+
+    design: Design
+    contact: Contact
+    simulation: Simulation
+
+    def summary(self) -> dict[str, Any]:
+        """A few numbers describing the run (plain floats, JSON-ready)."""
+        return {**contact_summary(self.contact), **simulation_summary(self.simulation)}
+
+
+def run(design: Design, *, method: Method = "rk4", record: Any = None,
+        energy: bool = False) -> RunResult:
+    """Solve a design's contact, then simulate its lip driven by those contact forces.
+
+    Parameters
+    ----------
+    design
+        The study point.
+    method, record, energy
+        Passed to :func:`wiperrs.simulate` (integrator, nodes kept, energy balance).
+
+    Returns
+    -------
+    RunResult
+    """
+    if not isinstance(design, Design):
+        raise InputError(f"design must be a wiperrs.Design, got {type(design).__name__}")
+    contact = solve_contact(design.blade, design.screen, design.load, design.attachment)
+    simulation = simulate(
+        contact.force, design.blade.radius, design.omega, design.t_end, lip=design.lip,
+        friction=design.friction, dt=design.dt, sample_rate=design.sample_rate,
+        method=method, record=record, energy=energy,
+    )
+    return RunResult(design=design, contact=contact, simulation=simulation)
+
+
+def contact_summary(contact: Contact) -> dict[str, Any]:
+    """Plain numbers of a contact solve (used by :meth:`RunResult.summary` and the CLI)."""
+    force = contact.force
+    out: dict[str, Any] = {
+        "load_N": float(contact.load),
+        "attachment": float(contact.attachment),
+        "force_sum_N": float(force.sum()),
+        "heel_force_N": contact.heel_force,
+        "centre_force_N": contact.centre_force,
+        "tip_force_N": contact.tip_force,
+        "max_force_N": float(force.max()),
+        "contact_fraction": contact.contact_fraction,
+        "iterations": int(contact.iterations),
+    }
+    mean = float(force.mean())
+    out["uniformity_cv"] = 1.0 - float(force.std()) / mean if mean > 0 else math.nan
+    return out
+
+
+def simulation_summary(sim: Simulation) -> dict[str, Any]:
+    """Plain numbers of a lip simulation: size, whole-blade dominant frequency, heel and tip
+    amplitudes (used by :meth:`RunResult.summary` and the CLI)."""
+    from . import analysis
+
+    out: dict[str, Any] = {
+        "samples": int(sim.t.shape[0]),
+        "recorded_nodes": int(sim.nodes.shape[0]),
+        "sample_rate_Hz": float(sim.sample_rate),
+        "t_end_s": float(sim.t[-1]),
+        "steps": int(sim.steps),
+    }
+    if sim.t.shape[0] >= 4 and sim.nodes.shape[0] > 0:
+        spec = analysis.spectrum(sim.x, sample_rate=sim.sample_rate)
+        out["dominant_frequency_Hz"] = spec.dominant_frequency
+        out["spectral_resolution_Hz"] = spec.resolution
+        for label, col in (("first", 0), ("last", -1)):
+            node = int(sim.nodes[col])
+            x = sim.x[:, col]
+            out[f"{label}_node"] = node
+            out[f"{label}_node_peak_to_peak_m"] = float(x.max() - x.min())
+            out[f"{label}_node_rms_m"] = analysis.rms(sim.t, x)
+    return out
