@@ -24,6 +24,7 @@ from .pattern import WipePattern
 from .screen import Screen
 from .simulate import EnergyBalance, Simulation, simulate, stable_dt
 from .surface import Surface
+from .sweep import sweep
 from .wipe import StrokeStats, WipeProgress, WipeRun, WipeSpectrum, simulate_wipe
 
 __all__ = [
@@ -65,4 +66,5 @@ __all__ = [
     "solve_contact",
     "solve_contact_many",
     "stable_dt",
+    "sweep",
 ]

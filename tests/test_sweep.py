@@ -1,0 +1,88 @@
+"""Design sweeps: determinism across thread counts, failure isolation, bad grids, executors."""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from wiperrs import Design, InputError
+from wiperrs.design import run
+from wiperrs.sweep import METRICS, sweep
+
+
+@pytest.fixture(scope="module")
+def base() -> Design:
+    # Short runs: the sweep's machinery, not the physics, is under test here.
+    return Design.reference().with_overrides({"t_end": 0.05, "sample_rate": 2000.0})
+
+
+GRID = {"load": [10.0, 20.0], "screen.curvature": [0.2, 0.8], "attachment": [0.42, 0.58]}
+
+
+def test_full_factorial_in_grid_order_with_every_metric(base: Design) -> None:
+    df = sweep(base, grid=GRID, progress=False)
+    assert len(df) == 8
+    assert list(df.columns) == [*GRID, *METRICS, "error"]
+    assert (df["error"] == "").all()
+    assert list(df["load"]) == [10.0] * 4 + [20.0] * 4
+    assert list(df["attachment"]) == [0.42, 0.58] * 4
+    assert df[["heel_force", "centre_force", "tip_force", "heel_p2p"]].notna().all().all()
+
+
+def test_rows_equal_running_each_design_alone(base: Design) -> None:
+    df = sweep(base, grid={"load": [12.0, 18.0]}, progress=False)
+    for load, row in zip([12.0, 18.0], df.itertuples(), strict=True):
+        alone = run(base.replace("load", load))
+        assert row.heel_force == alone.contact.force[0]
+        assert row.tip_force == alone.contact.force[-1]
+        x = alone.simulation.x[:, 0]
+        half = alone.simulation.t >= alone.simulation.t[-1] / 2
+        assert row.heel_p2p == x[half].max() - x[half].min()
+
+
+def test_bit_identical_whatever_the_thread_count(base: Design) -> None:
+    frames = [sweep(base, grid=GRID, n_threads=k, progress=False) for k in (1, 2, 3)]
+    for other in frames[1:]:
+        pd.testing.assert_frame_equal(frames[0], other, check_exact=True)
+
+
+def test_a_failing_design_fails_alone(base: Design) -> None:
+    df = sweep(base, designs=[{"load": 15.0}, {"load": -1.0}, {"dt": 2e-3, "sample_rate": 500.0},
+                              {"load": 20.0}], progress=False)
+    assert df.loc[0, "error"] == "" and df.loc[3, "error"] == ""
+    assert df.loc[1, "error"].startswith("InputError") and "load" in df.loc[1, "error"]
+    assert df.loc[2, "error"].startswith("StabilityError") and "dt" in df.loc[2, "error"]
+    assert np.isnan(df.loc[1, "heel_force"])
+
+
+def test_any_executor_gives_the_same_rows(base: Design) -> None:
+    local = sweep(base, grid=GRID, progress=False)
+    with ThreadPoolExecutor(2) as pool:
+        remote = sweep(base, grid=GRID, executor=pool, progress=False)
+    pd.testing.assert_frame_equal(local, remote, check_exact=True)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"grid": {"blade.colour": [1, 2]}}, "unknown design parameter 'blade.colour'"),
+        ({"grid": {"load": []}}, "grid['load'] is empty"),
+        ({"grid": {"load": "15"}}, "must be a sequence"),
+        ({"grid": {"load": [None]}}, "must be a number"),
+        ({"grid": {"load": [True]}}, "must be a number"),
+        ({"grid": [("load", [1.0])]}, "grid must be a mapping"),
+        ({"designs": []}, "designs is empty"),
+        ({"designs": [{"nope": 1.0}]}, "unknown design parameter 'nope'"),
+        ({"grid": {"load": [1.0]}, "designs": [{"load": 1.0}]}, "not both"),
+        ({"metrics": ("heel_force", "colour")}, "unknown metrics"),
+        ({"n_threads": 0}, "n_threads"),
+    ],
+)
+def test_bad_sweeps_are_refused_with_the_reason(base: Design, kwargs: dict[str, object],
+                                                words: str) -> None:
+    with pytest.raises(InputError) as info:
+        sweep(base, progress=False, **kwargs)  # type: ignore[arg-type]
+    assert words in str(info.value)
