@@ -231,6 +231,21 @@ def test_friction_force_from_callable_and_object() -> None:
         analysis.friction_force(_Law(), [0.1, math.nan, 0.2], normal)
 
 
+def test_friction_force_with_the_package_laws() -> None:
+    import wiperrs
+
+    law = wiperrs.Stribeck.reference()
+    slip = np.array([0.02, 0.1, 0.35, 0.75])
+    normal = np.array([0.05, 0.04, 0.04, 0.05])
+    got = analysis.friction_force(law, slip, normal)
+    np.testing.assert_array_equal(got, law.mu(slip) * normal)
+    g1, g2, g3, g4, g5, g6 = 0.25, 100.0, 10.0, 0.1, 100.0, 0.01
+    makkar = g1 * (np.tanh(g2 * slip) - np.tanh(g3 * slip)) + g4 * np.tanh(g5 * slip) + g6 * slip
+    np.testing.assert_allclose(got, makkar * normal, rtol=1e-12)
+    assert analysis.uniformity(analysis.friction_force(wiperrs.Coulomb(0.2), slip,
+                                                       np.full(4, 0.05))) == pytest.approx(1.0)
+
+
 def test_uniformity_index() -> None:
     assert analysis.uniformity([2.0, 2.0, 2.0]) == pytest.approx(1.0)
     assert analysis.uniformity([1.0, 3.0]) == pytest.approx(0.5)  # 1 - 1/2
