@@ -570,7 +570,10 @@ def run(design: Design, *, method: Method = "rk4", record: Any = None,
 
 
 def contact_summary(contact: Contact) -> dict[str, Any]:
-    """Plain numbers of a contact solve (used by :meth:`RunResult.summary` and the CLI)."""
+    """Plain numbers of a contact solve (used by :meth:`RunResult.summary` and the CLI);
+    ``uniformity_cv`` is :func:`wiperrs.analysis.uniformity` of the nodal forces."""
+    from . import analysis
+
     force = contact.force
     out: dict[str, Any] = {
         "load_N": float(contact.load),
@@ -583,8 +586,7 @@ def contact_summary(contact: Contact) -> dict[str, Any]:
         "contact_fraction": contact.contact_fraction,
         "iterations": int(contact.iterations),
     }
-    mean = float(force.mean())
-    out["uniformity_cv"] = 1.0 - float(force.std()) / mean if mean > 0 else math.nan
+    out["uniformity_cv"] = analysis.uniformity(force) if force.mean() > 0 else math.nan
     return out
 
 
