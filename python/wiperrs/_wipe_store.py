@@ -38,7 +38,7 @@ FORMAT = "wiperrs.wipe"
 VERSION = 1
 #: Columns per HDF5 chunk of x and v (a single node's history then reads 1/32 of a row band).
 COLUMN_BLOCK = 32
-_RDCC = 64 * 1024 * 1024
+_RDCC = 8 * 1024 * 1024  # chunk cache per dataset: one write of x (1000 x 308 doubles) fits
 
 
 def _h5py() -> Any:
@@ -63,7 +63,10 @@ def store_path(store: str | os.PathLike[str]) -> Path:
 def _open(path: Path, mode: str) -> Any:
     h5py = _h5py()
     try:
-        return h5py.File(path, mode, rdcc_nbytes=_RDCC, rdcc_nslots=10007)
+        # HDF5 1.10+ format: extensible-array chunk indexes keep appends cheap and the
+        # metadata small however long the run.
+        return h5py.File(path, mode, rdcc_nbytes=_RDCC, rdcc_nslots=10007,
+                         libver=("v110", "latest"))
     except OSError as exc:
         raise InputError(f"store = {str(path)!r} cannot be opened as an HDF5 file: {exc}") from None
 

@@ -47,6 +47,8 @@ from .surface import Surface, _as_point
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
+    from .design import Design
+
 __all__ = [
     "DEFAULT_CHUNK",
     "DEFAULT_SPECTRUM_NPERSEG",
@@ -529,7 +531,7 @@ def _bar(progress: Any, duration: float, t0: float) -> Any:
 
 
 def simulate_wipe(
-    design: Any,
+    design: Design | None,
     surface: Surface,
     pattern: WipePattern,
     duration: float,
