@@ -16,24 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from . import analysis, cases
+from . import analysis, cases, study_dynamics
 from .blade import Blade
 from .contact import Contact, solve_contact
+from .design import Design
 from .screen import Screen
-
-
-@dataclass(frozen=True)
-class Finding:
-    """One finding of the paper, judged on our models.
-
-    ``holds`` is computed from ``numbers`` by the check named in ``criterion``.
-    """
-
-    number: int
-    statement: str
-    holds: bool
-    criterion: str
-    numbers: dict[str, float]
+from .study_types import Finding
 
 
 @dataclass
@@ -48,6 +36,10 @@ class DemoResult:
 
 
 Progress = Callable[[str], None]
+
+#: Simulated seconds of each speed-step run: the default demo and ``--quick``.
+FULL_SECONDS = 3.0
+QUICK_SECONDS = 1.0
 
 
 def _quiet(_: str) -> None:
@@ -121,7 +113,7 @@ def contact_findings(study: ContactStudy) -> list[Finding]:
         holds=bool(holds3),
         criterion="one crossing of the low- and high-curvature distributions on each side, "
         "each within the middle half of its heel/tip-to-connector span",
-        numbers={"crossings_m": [float(x) for x in cross],  # type: ignore[dict-item]
+        numbers={"crossings_m": [float(x) for x in cross],
                  "heel_side_fraction": heel[0] if heel else float("nan"),
                  "tip_side_fraction": tip[0] if tip else float("nan")},
     ))
@@ -139,8 +131,8 @@ def contact_findings(study: ContactStudy) -> list[Finding]:
         criterion="centre force rises with load, heel/centre ratio falls with load, and the "
         "per-unit-load difference between low load and low curvature peaks within 10 % of "
         "the length from an end",
-        numbers={"centre_force_N_by_load": [c.centre_force for c in study.by_load],  # type: ignore[dict-item]
-                 "heel_to_centre_ratio_by_load": ratios,  # type: ignore[dict-item]
+        numbers={"centre_force_N_by_load": [c.centre_force for c in study.by_load],
+                 "heel_to_centre_ratio_by_load": ratios,
                  "largest_load_vs_curvature_difference_at_m": where},
     ))
     a_heel, a_mid, a_tip = study.by_attachment
@@ -270,6 +262,13 @@ def run_demo(out: Path | str = "wiperrs-demo", *, quick: bool = False,
     result.findings += contact_findings(study)
     result.files += contact_figures(study, out)
     result.results["contact"] = _contact_results(study)
+    design = Design.reference().replace("t_end", QUICK_SECONDS if quick else FULL_SECONDS)
+    say(f"lip dynamics after a speed step, {design.t_end:g} s each (figures 10-14)")
+    dyn = study_dynamics.dynamics_study(design, study.by_curvature, study.by_attachment)
+    result.findings += study_dynamics.dynamics_findings(dyn)
+    say("figures")
+    result.files += study_dynamics.dynamics_figures(dyn, out)
+    result.results["dynamics"] = study_dynamics.dynamics_results(dyn)
     result.results["quick"] = quick
     result.findings.sort(key=lambda f: f.number)
     result.seconds = time.perf_counter() - start
