@@ -98,6 +98,8 @@ def test_extending_a_finished_run_equals_the_longer_run(tmp_path: Path,
     _assert_identical(grown, whole)
     with pytest.raises(InputError, match="already holds"):
         simulate_wipe(None, SURFACE, PATTERN, 1.0, store=path, chunk=0.2, resume=True, **OPTS)
+    after = WipeRun.open(path)  # the refused call changed nothing
+    assert after.complete and after.duration == DURATION and after.samples == 1801
 
 
 def test_ctrl_c_stops_at_the_chunk_boundary(tmp_path: Path, whole: WipeRun) -> None:

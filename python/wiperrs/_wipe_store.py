@@ -151,9 +151,10 @@ class StoreWriter:
         return cls(f, path, keep_samples, velocity)
 
     @classmethod
-    def reopen(cls, path: Path, *, config: dict[str, Any], duration: float,
+    def reopen(cls, path: Path, *, config: dict[str, Any], duration: float, total: int,
                keep_samples: bool, velocity: bool) -> tuple[StoreWriter, dict[str, Any]]:
-        """Open an existing store to go on; checks it describes the same run."""
+        """Open an existing store to go on; checks it describes the same run and holds no
+        more than ``total`` samples after ``t = 0`` before changing anything."""
         if not path.is_file():
             raise InputError(f"store = {str(path)!r} does not exist: nothing to resume "
                              "(pass resume=False to start it)")
@@ -170,6 +171,12 @@ class StoreWriter:
             ck = f["checkpoint"]
             samples = int(ck.attrs["samples"])
             strokes = int(ck.attrs["strokes"])
+            if samples - 1 > total:
+                fs = float(config["sample_rate"])
+                raise InputError(
+                    f"duration = {duration} is invalid: the store already holds "
+                    f"{(samples - 1) / fs} s; allowed >= that when resuming"
+                )
             # Cut whatever a chunk cut short left past the checkpoint.
             for name in ("t", "theta", "omega", "x", "v"):
                 if name in f and f[name].shape[0] != samples:
@@ -185,6 +192,8 @@ class StoreWriter:
                 "v": np.array(ck["v"]) if "v" in ck else None,
                 "reduce": {k: {n: np.array(d) for n, d in g.items()}
                            for k, g in ck.items() if isinstance(g, _h5py().Group)},
+                "contact_theta": np.array(f["contact/theta"]),
+                "contact_force": np.array(f["contact/force"]),
             }
             f.attrs["duration"] = float(duration)
             ck.attrs["complete"] = False

@@ -146,6 +146,12 @@ def contact_through_arc(
         Grid size when ``angles`` is a pattern (>= 2).
     n_threads
         Threads for the batch (None: all).
+
+    Raises
+    ------
+    ConvergenceError
+        The blade cannot be held at some angle; the message's ``profile k`` is the index of
+        that angle in ``theta``.
     """
     if not isinstance(surface, Surface):
         raise InputError(f"surface must be a wiperrs.Surface, got {type(surface).__name__}")

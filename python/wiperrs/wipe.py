@@ -617,7 +617,9 @@ def simulate_wipe(
     ------
     KeyboardInterrupt
         On Ctrl-C (or from the progress callback): the chunk in progress is finished and
-        saved, the store is closed (readable, resumable) and the interrupt goes on.
+        saved, the store is closed (readable with :meth:`WipeRun.open`, resumable) and the
+        interrupt goes on. Without a store the partial run is not kept: give one for long
+        runs.
     InputError
         Bad inputs, naming the parameter; a store that exists (without ``resume`` or
         ``overwrite``), is missing (with ``resume``), or holds a different run.
@@ -677,16 +679,11 @@ def simulate_wipe(
     writer: StoreWriter | None = None
     if resume:
         assert path is not None
-        writer, ck = StoreWriter.reopen(path, config=config, duration=duration,
+        writer, ck = StoreWriter.reopen(path, config=config, duration=duration, total=total,
                                         keep_samples=bool(keep_samples), velocity=bool(velocity))
         try:
             stored = ck["samples"]
             done = max(stored - 1, 0)  # samples after t = 0 already stored
-            if done > total:
-                raise InputError(
-                    f"duration = {duration} is invalid: the store already holds "
-                    f"{done / fs} s; allowed >= that when resuming"
-                )
             step = ck["step"]
             x = ck["x"] if stored else np.zeros(b.n_nodes)
             v = ck["v"] if stored else np.zeros(b.n_nodes)
@@ -697,8 +694,7 @@ def simulate_wipe(
         except BaseException:
             writer.close()
             raise
-        info = read_store(path)
-        angles, forces = info["contact_theta"], info["contact_force"]
+        angles, forces = ck["contact_theta"], ck["contact_force"]
     else:
         arc = contact_through_arc(b, surface, pattern, inp.load, inp.attachment, spindle=point,
                                   offset=off, n_angles=n_angles)
