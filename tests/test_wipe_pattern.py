@@ -96,3 +96,8 @@ def test_bad_patterns_are_named(kwargs: dict[str, object], words: str) -> None:
         WipePattern(**args)  # type: ignore[arg-type]
     assert words in str(info.value)
     assert isinstance(info.value, ValueError)
+
+
+def test_pattern_plots_with_reversals() -> None:
+    ax = WipePattern(ARC, 45.0).plot(cycles=1.0)
+    assert len([ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]) == 3

@@ -141,3 +141,15 @@ def test_spectrogram_marks_the_reversals(run) -> None:  # type: ignore[no-untype
     assert one.shape[0] == 33
     run.strokes.plot()
     run.spectrum.plot()
+
+
+def test_a_table_pattern_drives_the_core_as_python_evaluates_it() -> None:
+    t = np.array([0.0, 0.1, 0.25, 0.4, 0.5, 0.7, 0.9, 1.1, 1.2])
+    th = ARC * np.array([0.0, 0.1, 0.5, 0.9, 1.0, 0.8, 0.4, 0.1, 0.0])
+    pattern = WipePattern(ARC, 50.0, np.c_[t, th], start=0.2)
+    r = simulate_wipe(None, SURFACE, pattern, 1.5, progress=False, spectrum=False)
+    np.testing.assert_allclose(r.theta, pattern.theta(r.t), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(r.omega, pattern.omega(r.t), rtol=0, atol=1e-11)
+    np.testing.assert_allclose(r.strokes.t_start, [0.0, 0.5], atol=1e-12)
+    np.testing.assert_array_equal(r.strokes.direction, [1, -1])
+    assert r.theta.min() >= 0.2 - 1e-15 and r.theta.max() <= 0.2 + ARC + 1e-15

@@ -167,3 +167,9 @@ def test_bad_profile_arguments_are_named() -> None:
         surf.profile(REF, [0.1, 0.2])  # type: ignore[arg-type]
     with pytest.raises(InputError, match="blade"):
         surf.profile("blade", 0.1)  # type: ignore[arg-type]
+
+
+def test_surface_map_plots_with_blade_lines() -> None:
+    ax = Surface.reference().plot(blade=REF, angles=np.linspace(0.0, REFERENCE_ARC, 4))
+    assert len(ax.get_lines()) == 4 and ax.get_xlabel() == "x (m)"
+    Surface.plane().plot()
