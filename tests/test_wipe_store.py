@@ -65,6 +65,14 @@ def test_store_reads_lazily_and_matches_memory(whole: WipeRun) -> None:
     np.testing.assert_array_equal(whole.x[-1], x[-1])
     np.testing.assert_array_equal(whole.x[::50], x[::50])
     np.testing.assert_array_equal(WipeRun.open(whole.store).t[:], mem.t)
+    np.testing.assert_array_equal(whole.x[5:1700:7, 2:9:3], x[5:1700:7, 2:9:3])
+    np.testing.assert_array_equal(whole.x[:, [0, 2]], x[:, [0, 2]])
+    np.testing.assert_array_equal(whole.x[::-300], x[::-300])
+    assert whole.x[10:5].shape == (0, 308)
+    with pytest.raises(IndexError):
+        whole.x[1801]
+    assert whole.strokes is not None and isinstance(whole.strokes.rms, StoredArray)
+    np.testing.assert_array_equal(whole.strokes.rms[:, 3], np.asarray(mem.strokes.rms)[:, 3])
 
 
 def test_interrupted_run_leaves_a_readable_store_and_resumes_bit_for_bit(

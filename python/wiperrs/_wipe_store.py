@@ -298,7 +298,9 @@ def read_store(path: Path) -> dict[str, Any]:
             "s": np.array(f["s"]),
             "contact_theta": np.array(f["contact/theta"]),
             "contact_force": np.array(f["contact/force"]),
-            "strokes": {n: np.array(st[n][:k]) for n in st},
+            # The per-node tables are read lazily (hours of wiping: thousands of strokes).
+            "strokes": {n: np.array(st[n][:k]) for n in st if st[n].ndim == 1},
+            "stroke_tables": {n: k for n in st if st[n].ndim == 2},
             "welch": spectrum,
             "has": {n: n in f for n in ("x", "v")},
         }
@@ -339,16 +341,23 @@ class StoredArray:
                 first, rest = key[0], key[1:]
             else:
                 first, rest = key, ()
+            simple = all(isinstance(k, (int, np.integer)) or (isinstance(k, slice) and (
+                k.step is None or k.step > 0)) for k in rest)
             if isinstance(first, slice):
                 start, stop, stride = first.indices(self.shape[0])
-                rows = ds[start:stop] if stride == 1 else ds[start:stop][::stride]
-                return np.asarray(rows)[(slice(None), *rest)] if rest else np.asarray(rows)
+                if stride > 0 and simple:
+                    # Only the rows (and columns) asked for are read from the file.
+                    if stop <= start:
+                        return np.asarray(ds[0:0])[(slice(None), *rest)]
+                    return np.asarray(ds[(slice(start, stop, stride), *rest)])
+                rows = np.asarray(ds[: self.shape[0]])[first]
+                return rows[(slice(None), *rest)] if rest else rows
             if isinstance(first, (int, np.integer)):
                 i = int(first)
                 if i < 0:
                     i += self.shape[0]
                 if not 0 <= i < self.shape[0]:
-                    raise IndexError(f"index {first} is out of range for {self.shape[0]} samples")
+                    raise IndexError(f"index {first} is out of range for {self.shape[0]} rows")
                 row = np.asarray(ds[i])
                 return row[rest] if rest else row
             data = np.asarray(ds[: self.shape[0]])

@@ -114,6 +114,9 @@ class StrokeStats:
         flip at the reversal that opens the stroke.
     p2p
         Peak-to-peak displacement over the stroke (m).
+
+    From a store, ``mean``, ``rms`` and ``p2p`` are :class:`StoredArray` objects (read on
+    indexing or with ``np.asarray``).
     """
 
     index: NDArray[np.int64]
@@ -121,9 +124,9 @@ class StrokeStats:
     t_end: FloatArray
     direction: NDArray[np.int64]
     samples: NDArray[np.int64]
-    mean: FloatArray
-    rms: FloatArray
-    p2p: FloatArray
+    mean: Samples
+    rms: Samples
+    p2p: Samples
     s: FloatArray
 
     def __len__(self) -> int:
@@ -260,7 +263,9 @@ class WipeRun:
             v=StoredArray(path, "v", n) if info["has"]["v"] else None,
             record=np.asarray(info["record"], dtype=np.intp),
             s=s,
-            strokes=_strokes_from(info["strokes"], s) if cfg["stroke_stats"] else None,
+            strokes=(_strokes_from({**info["strokes"], **{
+                n: StoredArray(path, f"strokes/{n}", k) for n, k in info["stroke_tables"].items()
+            }}, s) if cfg["stroke_stats"] else None),
             spectrum=_spectrum_from(info["welch"], cfg, s),
             contact_theta=info["contact_theta"],
             contact_force=info["contact_force"],
