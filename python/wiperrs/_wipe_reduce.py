@@ -23,8 +23,11 @@ State = dict[str, NDArray[np.generic]]
 
 
 def _sequential_sum(acc: FloatArray, rows: FloatArray) -> FloatArray:
-    """``acc + rows[0] + rows[1] + ...`` per column, added strictly in order."""
-    return np.cumsum(np.concatenate([acc[None, :], rows]), axis=0)[-1]
+    """``((acc + rows[0]) + rows[1]) + ...`` per column, added strictly in order (``rows``
+    is overwritten)."""
+    rows[0] += acc
+    np.cumsum(rows, axis=0, out=rows)
+    return np.array(rows[-1])
 
 
 @dataclass(frozen=True)
@@ -84,8 +87,9 @@ class StrokeAccumulator:
                 self.lo = np.full(self.columns, np.inf)
                 self.hi = np.full(self.columns, -np.inf)
             d = rows - self.shift
+            d2 = d * d
             self.s1 = _sequential_sum(self.s1, d)
-            self.s2 = _sequential_sum(self.s2, d * d)
+            self.s2 = _sequential_sum(self.s2, d2)
             self.lo = np.minimum(self.lo, rows.min(axis=0))
             self.hi = np.maximum(self.hi, rows.max(axis=0))
             self.count += rows.shape[0]
@@ -124,15 +128,19 @@ class WelchAccumulator:
         buf = np.concatenate([self.buffer, x]) if self.buffer.size else np.array(x)
         start = 0
         while start + self.nperseg <= buf.shape[0]:
-            seg = buf[start:start + self.nperseg]
-            seg = seg - seg.mean(axis=0)
-            spec = np.fft.rfft(seg * self.window[:, None], axis=0)
-            p = (spec.real**2 + spec.imag**2) * self.scale
+            # One row per column, contiguous along time: the FFT runs over unit strides.
+            seg = np.ascontiguousarray(buf[start:start + self.nperseg].T)
+            seg -= seg.mean(axis=1, keepdims=True)
+            seg *= self.window
+            spec = np.fft.rfft(seg, axis=1)
+            p = spec.real * spec.real
+            p += spec.imag * spec.imag
+            p *= self.scale
             if self.nperseg % 2 == 0:
-                p[1:-1] *= 2.0
+                p[:, 1:-1] *= 2.0
             else:
-                p[1:] *= 2.0
-            self.psd_sum = self.psd_sum + p.T
+                p[:, 1:] *= 2.0
+            self.psd_sum = self.psd_sum + p
             self.segments += 1
             start += self.hop
         self.buffer = np.array(buf[start:])
