@@ -17,6 +17,7 @@ FIGURES = [
     "fig10_displacement_by_curvature.png", "fig11_amplitude_along_blade.png",
     "fig12a_spectrum_by_curvature.png", "fig12b_uniform_load.png",
     "fig13_single_node_vs_chain.png", "fig14_asymmetric_loading.png",
+    "fig15_contact_through_arc.png", "fig16_wipe_cycle_spectrogram.png",
 ]
 
 

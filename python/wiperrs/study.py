@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from . import analysis, cases, study_dynamics
+from . import analysis, cases, study_dynamics, study_wipe
 from .blade import Blade
 from .contact import Contact, solve_contact
 from .design import Design
@@ -40,6 +40,9 @@ Progress = Callable[[str], None]
 #: Simulated seconds of each speed-step run: the default demo and ``--quick``.
 FULL_SECONDS = 3.0
 QUICK_SECONDS = 1.0
+#: Seconds of whole-cycle wiping: the default demo and ``--quick``.
+FULL_WIPE_SECONDS = 8.0
+QUICK_WIPE_SECONDS = 2.0
 
 
 def _quiet(_: str) -> None:
@@ -269,6 +272,11 @@ def run_demo(out: Path | str = "wiperrs-demo", *, quick: bool = False,
     say("figures")
     result.files += study_dynamics.dynamics_figures(dyn, out)
     result.results["dynamics"] = study_dynamics.dynamics_results(dyn)
+    seconds = QUICK_WIPE_SECONDS if quick else FULL_WIPE_SECONDS
+    say(f"whole wipe cycles: contact through the arc, {seconds:g} s of wiping (figures 15-16)")
+    files, wipe_results = study_wipe.wipe_part(design, out, seconds=seconds)
+    result.files += files
+    result.results["wipe"] = wipe_results
     result.results["quick"] = quick
     result.findings.sort(key=lambda f: f.number)
     result.seconds = time.perf_counter() - start
