@@ -77,13 +77,16 @@ def test_bad_screens() -> None:
 
 def test_core_validates_on_its_own() -> None:
     # The binding passes arrays straight to the core: the core names the parameter too.
+    def solver(ei: float) -> wiperrs._core.ContactSolver:
+        return wiperrs._core.ContactSolver(
+            length=0.65, n_nodes=10, ei=ei, connector_length=0.0,
+            connector_stiffness_factor=1.0, foundation_stiffness=6e3, attachment=0.5)
+
     with pytest.raises(InputError, match="ei = -1 is invalid"):
-        wiperrs._core.solve_contact(
-            length=0.65, ei=-1.0, connector_length=0.0, connector_stiffness_factor=1.0,
-            foundation_stiffness=6e3, precurvature=np.zeros(10), screen_kind="curvature",
-            screen=np.zeros(10), load=1.0, attachment=0.5)
+        solver(-1.0)
     with pytest.raises(InputError, match="screen_kind"):
-        wiperrs._core.solve_contact(
-            length=0.65, ei=1.0, connector_length=0.0, connector_stiffness_factor=1.0,
-            foundation_stiffness=6e3, precurvature=np.zeros(10), screen_kind="bumpy",
-            screen=np.zeros(10), load=1.0, attachment=0.5)
+        solver(1.0).solve(precurvature=np.zeros(10), screen_kind="bumpy",
+                          screen=np.zeros(10), load=1.0)
+    with pytest.raises(InputError, match="precurvature has length 9, expected 10"):
+        solver(1.0).solve(precurvature=np.zeros(9), screen_kind="curvature",
+                          screen=np.zeros(10), load=1.0)

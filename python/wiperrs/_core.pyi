@@ -35,26 +35,6 @@ class ContactSolver:
         int,
     ]: ...
 
-def solve_contact(
-    *,
-    length: float,
-    ei: float,
-    connector_length: float,
-    connector_stiffness_factor: float,
-    foundation_stiffness: float,
-    precurvature: NDArray[np.float64],
-    screen_kind: str,
-    screen: NDArray[np.float64],
-    load: float,
-    attachment: float,
-) -> tuple[
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.float64],
-    NDArray[np.bool_],
-    int,
-]: ...
 def solve_contact_many(
     *,
     length: float,

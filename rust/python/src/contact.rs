@@ -55,46 +55,6 @@ fn blade(
     }
 }
 
-/// One contact solve. Returns (force, pressure, deflection, initial_gap, in_contact,
-/// iterations); the node count is the length of `precurvature`.
-#[pyfunction]
-#[pyo3(signature = (*, length, ei, connector_length, connector_stiffness_factor,
-    foundation_stiffness, precurvature, screen_kind, screen, load, attachment))]
-#[allow(clippy::too_many_arguments)]
-pub fn solve_contact<'py>(
-    py: Python<'py>,
-    length: f64,
-    ei: f64,
-    connector_length: f64,
-    connector_stiffness_factor: f64,
-    foundation_stiffness: f64,
-    precurvature: PyReadonlyArray1<'py, f64>,
-    screen_kind: &str,
-    screen: PyReadonlyArray1<'py, f64>,
-    load: f64,
-    attachment: f64,
-) -> PyResult<Solution1<'py>> {
-    let kind = self::screen_kind(screen_kind)?;
-    let pre = slice1(&precurvature, "precurvature")?;
-    let scr = slice1(&screen, "screen")?;
-    let spec = blade(
-        length,
-        pre.len(),
-        ei,
-        connector_length,
-        connector_stiffness_factor,
-        foundation_stiffness,
-    );
-    let (sol, gap) = run_detached(py, || {
-        let shape = match kind {
-            ScreenKind::Curvature => ScreenShape::Curvature(scr),
-            ScreenKind::Heights => ScreenShape::Heights(scr),
-        };
-        wiperrs_core::solve_contact(&spec, pre, shape, load, attachment)
-    })?;
-    Ok(solution1(py, sol, gap))
-}
-
 /// Contact of one blade on many screens (rows of `screens`), in parallel. Returns 2-D arrays
 /// (profiles × nodes) and the iterations per profile.
 #[pyfunction]
@@ -238,7 +198,6 @@ fn solution1(py: Python<'_>, sol: ContactSolution, gap: Vec<f64>) -> Solution1<'
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ContactSolver>()?;
-    m.add_function(wrap_pyfunction!(solve_contact, m)?)?;
     m.add_function(wrap_pyfunction!(solve_contact_many, m)?)?;
     Ok(())
 }
