@@ -133,3 +133,23 @@ def test_concurrent_solves_from_threads_agree() -> None:
         got = list(pool.map(lambda s: solve_contact(blade, s, 15.0).force, screens * 3))
     for i, force in enumerate(got):
         np.testing.assert_array_equal(force, expected[i % len(screens)])
+
+
+def test_random_bumpy_screens_satisfy_complementarity_and_balance() -> None:
+    # Partial contact on rough screens exercises the active-set changes and the line search.
+    blade = Blade.reference()
+    rng = np.random.default_rng(7)
+    s = blade.s
+    for _ in range(40):
+        bumps = sum(rng.normal(0, 2e-3) * np.sin(2 * np.pi * s / rng.uniform(0.05, 0.7)
+                                                  + rng.uniform(0, 6)) for _ in range(4))
+        heights = -rng.uniform(0.0, 3.0) * (s - 0.3) ** 2 / 2 + bumps
+        load, att = rng.uniform(2.0, 30.0), rng.uniform(0.2, 0.8)
+        c = solve_contact(blade, Screen.profile(heights), load, att)
+        d = -c.deflection - c.initial_gap  # lip compression
+        np.testing.assert_array_equal(c.in_contact, d > 0)
+        kf_ds = blade.foundation_stiffness * blade.ds * np.r_[0.5, np.ones(blade.n_nodes - 2), 0.5]
+        np.testing.assert_allclose(c.force, kf_ds * np.maximum(d, 0.0), rtol=1e-12, atol=0)
+        assert c.force.sum() == pytest.approx(load, rel=1e-7)
+        assert (c.force * s).sum() == pytest.approx(load * att * blade.length, rel=1e-7)
+        assert (c.initial_gap >= 0).all() and c.initial_gap.min() == 0.0
