@@ -65,7 +65,7 @@ fn main() -> Result<(), Error> {
                 let mut best = f64::INFINITY;
                 let mut steps = 0;
                 let mut checksum = 0.0;
-                for _ in 0..5 {
+                for _ in 0..15 {
                     let t0 = Instant::now();
                     let tr = simulate(&problem, &opts)?;
                     best = best.min(t0.elapsed().as_secs_f64());

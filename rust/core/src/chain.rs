@@ -8,11 +8,12 @@
 //! `k_c = coupling_stiffness / ds`, `c_c = coupling_damping / ds` (the coupling terms are the
 //! continuum coefficients of x'' along the blade).
 //!
-//! The right-hand side works on structure-of-arrays slices and per-mass coefficients, so that
-//! its loops vectorise; see [`crate::integrate`] for the fused RK4 passes.
+//! The right-hand side works on structure-of-arrays slices and per-mass coefficients, one SIMD
+//! vector of nodes at a time ([`crate::lanes`]); see [`crate::integrate`] for the fused RK4
+//! passes.
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::friction::Mu;
-use crate::simd_math::fma;
+use crate::lanes::Lanes;
 
 /// Lip properties per unit length of blade (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,88 +124,124 @@ impl Chain {
 
     pub(crate) fn coef(&self) -> Coef {
         let inv_m = 1.0 / self.m;
+        let (k, c, kc, cc) = (
+            self.k * inv_m,
+            self.c * inv_m,
+            self.kc * inv_m,
+            self.cc * inv_m,
+        );
         Coef {
-            k: self.k * inv_m,
-            c: self.c * inv_m,
-            kc: self.kc * inv_m,
-            cc: self.cc * inv_m,
+            k,
+            c,
+            kc,
+            cc,
+            k_int: k + 2.0 * kc,
+            c_int: c + 2.0 * cc,
+            k_end: k + kc,
+            c_end: c + cc,
         }
     }
 }
 
-/// Per-mass coefficients used by the kernels (1/s^2 and 1/s).
+/// Per-mass coefficients used by the kernels (1/s^2 and 1/s). A node's own coefficient
+/// includes its neighbour springs/dampers: `k + 2 k_c` inside the chain, `k + k_c` at a free
+/// end, `k` for a single node (so that `k x + k_c (2x - x_l - x_r) = (k + 2k_c) x - k_c (x_l + x_r)`).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Coef {
     pub k: f64,
     pub c: f64,
     pub kc: f64,
     pub cc: f64,
+    pub k_int: f64,
+    pub c_int: f64,
+    pub k_end: f64,
+    pub c_end: f64,
 }
 
-/// The acceleration of one node and its two parts that do work, all per unit mass:
-/// returns `(a, f, d)` with `f = mu(omega r - v) N/m` (friction) and `d = c v + c_c Lv`
-/// (damping), `a = f - (k x + k_c Lx) - d`. `lx`, `lv` are the node's Laplacian terms.
+/// The acceleration of one vector of nodes and its two parts that do work, all per unit mass:
+/// returns `(a, f, d)` with `f = mu(omega r - v) N/m` (friction), `d = c v + c_c Lv`
+/// (damping) and `a = f - (k x + k_c Lx) - d`, from the sums of the neighbours' `x` and `v`
+/// (`nb.0`, `nb.1`) and the nodes' own coefficients `k0`, `c0` (`nb.2`, `nb.3`, see
+/// [`Coef`]). Written once for every [`Lanes`] type, so that the vector body and the scalar
+/// ends compute the same bits.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn node_accel<M: Mu>(
+pub(crate) fn node_accel<L: Lanes, M: Mu>(
     law: &M,
     co: &Coef,
     omega: f64,
-    r: f64,
-    nm: f64,
-    x: f64,
-    v: f64,
-    lx: f64,
-    lv: f64,
-) -> (f64, f64, f64) {
-    let u = fma(omega, r, -v);
-    let f = law.mu(u) * nm;
-    let d = fma(co.cc, lv, co.c * v);
-    let s = fma(co.kc, lx, co.k * x);
-    (f - (s + d), f, d)
+    r: L,
+    nm: L,
+    x: L,
+    v: L,
+    nb: (L, L, L, L),
+) -> (L, L, L) {
+    let (nx, nv, k0, c0) = nb;
+    let u = L::splat(omega).fma(r, v.neg());
+    let f = law.mu_v(u).mul(nm);
+    let d = c0.fma(v, L::splat(co.cc).mul(nv).neg());
+    let s = k0.fma(x, L::splat(co.kc).mul(nx).neg());
+    (f.sub(s.add(d)), f, d)
 }
 
-/// Visit every node with its Laplacian terms `lx = (x_i - x_{i-1}) + (x_i - x_{i+1})` (one
-/// neighbour at the free ends, none for a single node), as `|i, lx, lv| body`. The interior
-/// nodes form one branch-free loop (vectorised); the body is written once.
-macro_rules! sweep {
-    ($n:expr, $xs:expr, $vs:expr, |$i:ident, $lx:ident, $lv:ident| $body:block) => {{
+/// Visit every node of the chain with its neighbour terms, calling the caller's body macro as
+/// `$body!(L, i, nb)` where `L` is the lane type (the SIMD type `$V` for whole vectors of
+/// interior nodes, `f64` for the free ends, the interior's tail and a single node), `i` the
+/// first node and `nb = (nx, nv, k0, c0)`: the sums of the neighbours' displacements and
+/// velocities and the nodes' own per-mass stiffness and damping (one neighbour at the free
+/// ends, none for a single node). The body loads its own node arrays at `i` with `L::load`.
+macro_rules! sweep_lanes {
+    ($V:ty, $n:expr, $xs:expr, $vs:expr, $co:expr, $body:ident) => {{
+        use $crate::lanes::Lanes as _;
         let n: usize = $n;
         let xs: &[f64] = &$xs[..n];
         let vs: &[f64] = &$vs[..n];
+        let co: &$crate::chain::Coef = $co;
         if n == 1 {
-            let $i = 0usize;
-            let $lx = 0.0f64;
-            let $lv = 0.0f64;
-            $body
+            $body!(f64, 0usize, (0.0f64, 0.0f64, co.k, co.c));
         } else {
-            {
-                let $i = 0usize;
-                let $lx = xs[0] - xs[1];
-                let $lv = vs[0] - vs[1];
-                $body
+            $body!(f64, 0usize, (xs[1], vs[1], co.k_end, co.c_end));
+            let w = <$V>::LANES;
+            let (k_int, c_int) = (<$V>::splat(co.k_int), <$V>::splat(co.c_int));
+            let mut i = 1usize;
+            while i + 2 * w < n {
+                let nx = <$V>::load(&xs[i - 1..]).add(<$V>::load(&xs[i + 1..]));
+                let nv = <$V>::load(&vs[i - 1..]).add(<$V>::load(&vs[i + 1..]));
+                $body!($V, i, (nx, nv, k_int, c_int));
+                let j = i + w;
+                let nx = <$V>::load(&xs[j - 1..]).add(<$V>::load(&xs[j + 1..]));
+                let nv = <$V>::load(&vs[j - 1..]).add(<$V>::load(&vs[j + 1..]));
+                $body!($V, j, (nx, nv, k_int, c_int));
+                i += 2 * w;
             }
-            for $i in 1..n - 1 {
-                let $lx = (xs[$i] - xs[$i - 1]) + (xs[$i] - xs[$i + 1]);
-                let $lv = (vs[$i] - vs[$i - 1]) + (vs[$i] - vs[$i + 1]);
-                $body
+            while i + w < n {
+                let nx = <$V>::load(&xs[i - 1..]).add(<$V>::load(&xs[i + 1..]));
+                let nv = <$V>::load(&vs[i - 1..]).add(<$V>::load(&vs[i + 1..]));
+                $body!($V, i, (nx, nv, k_int, c_int));
+                i += w;
             }
-            {
-                let $i = n - 1;
-                let $lx = xs[n - 1] - xs[n - 2];
-                let $lv = vs[n - 1] - vs[n - 2];
-                $body
+            while i + 1 < n {
+                let nb = (
+                    xs[i - 1] + xs[i + 1],
+                    vs[i - 1] + vs[i + 1],
+                    co.k_int,
+                    co.c_int,
+                );
+                $body!(f64, i, nb);
+                i += 1;
             }
+            $body!(f64, n - 1, (xs[n - 2], vs[n - 2], co.k_end, co.c_end));
         }
     }};
 }
-pub(crate) use sweep;
+pub(crate) use sweep_lanes;
 
 /// Accelerations of every node at the state (`x`, `v`), conveyor speed `omega`, per-mass
 /// normal forces `nm`; writes `a`, and the friction and damping parts `f`, `d` (per mass).
+/// The same arithmetic as the RK4 passes, bit for bit.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn rhs_kernel<M: Mu>(
+pub(crate) fn rhs_kernel<V: Lanes, M: Mu>(
     law: &M,
     co: &Coef,
     omega: f64,
@@ -217,14 +254,20 @@ pub(crate) fn rhs_kernel<M: Mu>(
     d: &mut [f64],
 ) {
     let n = x.len();
-    let (r, nm, v_own, x_own) = (&r[..n], &nm[..n], &v[..n], &x[..n]);
+    let (r, nm, xo, vo) = (&r[..n], &nm[..n], &x[..n], &v[..n]);
     let (a, f, d) = (&mut a[..n], &mut f[..n], &mut d[..n]);
-    sweep!(n, x, v, |i, lx, lv| {
-        let (ai, fi, di) = node_accel(law, co, omega, r[i], nm[i], x_own[i], v_own[i], lx, lv);
-        a[i] = ai;
-        f[i] = fi;
-        d[i] = di;
-    });
+    macro_rules! body {
+        ($L:ty, $i:expr, $nb:expr) => {{
+            let i = $i;
+            let ld = |s: &[f64]| <$L>::load(&s[i..]);
+            let (ai, fi, di) =
+                node_accel::<$L, M>(law, co, omega, ld(r), ld(nm), ld(xo), ld(vo), $nb);
+            ai.store(&mut a[i..]);
+            fi.store(&mut f[i..]);
+            di.store(&mut d[i..]);
+        }};
+    }
+    sweep_lanes!(V, n, x, v, co, body);
 }
 
 crate::isa::dispatch_kernel! {

@@ -9,7 +9,8 @@
 //! `D = E + 2` (E is clamped at tanh saturation, so no product overflows: D <= 2.4e17).
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::isa::{dispatch_kernel, Isa};
-use crate::simd_math::{exp_neg, fma, tanh_numerator};
+use crate::lanes::Lanes;
+use crate::simd_math::{exp_neg_v, tanh_numerator, TANH_SATURATION};
 
 /// A friction law. Construct with the validating constructors.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -184,16 +185,31 @@ impl FrictionLaw {
     }
 }
 
-/// `m` for u >= 0, `-m` for u < 0 (sign-bit xor: `mu(u) = sign(u) mu(|u|)` for an odd law,
-/// where `mu(|u|)` itself may be negative).
-#[inline(always)]
-fn odd(m: f64, u: f64) -> f64 {
-    f64::from_bits(m.to_bits() ^ (u.to_bits() & 0x8000_0000_0000_0000))
+/// A friction kernel: `mu(u)` on a vector of slip velocities ([`Lanes`]: one double, or an
+/// AVX2/AVX-512 register), inlined into the vector loops. The arithmetic is lane-wise and the
+/// same on every backend; a kernel may skip a term saturated in every lane (the skipped value
+/// is bit-identical to the computed one).
+pub(crate) trait Mu: Copy + Send + Sync {
+    fn mu_v<V: Lanes>(&self, u: V) -> V;
+
+    /// `mu(u)` for one slip velocity.
+    #[inline(always)]
+    fn mu(&self, u: f64) -> f64 {
+        self.mu_v(u)
+    }
 }
 
-/// A friction kernel: `mu(u)` for one slip velocity, inlined into vector loops.
-pub(crate) trait Mu: Copy + Send + Sync {
-    fn mu(&self, u: f64) -> f64;
+/// `tanh_numerator(two_g * a)` (see [`crate::simd_math`]), or its saturated value `e_sat`
+/// without computing it when every lane is at or beyond tanh saturation (there tanh is
+/// exactly 1 and the numerator exactly `e_sat = tanh_numerator(40)`).
+#[inline(always)]
+fn numerator<V: Lanes>(two_g: f64, a: V, e_sat: f64) -> V {
+    let y = a.mul(V::splat(two_g));
+    if y.all_ge(2.0 * TANH_SATURATION) {
+        V::splat(e_sat)
+    } else {
+        tanh_numerator(y)
+    }
 }
 
 #[derive(Clone, Copy)]
@@ -204,21 +220,27 @@ pub(crate) struct MakkarKernel {
     g4: f64,
     two_g5: f64,
     g6: f64,
+    e_sat: f64,
 }
 
 impl Mu for MakkarKernel {
     #[inline(always)]
-    fn mu(&self, u: f64) -> f64 {
+    fn mu_v<V: Lanes>(&self, u: V) -> V {
         let a = u.abs();
-        let e2 = tanh_numerator(self.two_g2 * a);
-        let e3 = tanh_numerator(self.two_g3 * a);
-        let e5 = tanh_numerator(self.two_g5 * a);
-        let d2 = e2 + 2.0;
-        let d3 = e3 + 2.0;
-        let d5 = e5 + 2.0;
-        let d23 = d2 * d3;
-        let num = fma(self.two_g1 * (e2 - e3), d5, self.g4 * e5 * d23);
-        odd(fma(self.g6, a, num / (d23 * d5)), u)
+        let e2 = numerator(self.two_g2, a, self.e_sat);
+        let e3 = numerator(self.two_g3, a, self.e_sat);
+        let e5 = numerator(self.two_g5, a, self.e_sat);
+        let two = V::splat(2.0);
+        let d2 = e2.add(two);
+        let d3 = e3.add(two);
+        let d5 = e5.add(two);
+        let d23 = d2.mul(d3);
+        let num = V::splat(self.two_g1)
+            .mul(e2.sub(e3))
+            .fma(d5, V::splat(self.g4).mul(e5).mul(d23));
+        V::splat(self.g6)
+            .fma(a, num.div(d23.mul(d5)))
+            .flip_sign_of(u)
     }
 }
 
@@ -231,18 +253,22 @@ pub(crate) struct MakkarSharedKernel {
     two_g3: f64,
     g4: f64,
     g6: f64,
+    e_sat: f64,
 }
 
 impl Mu for MakkarSharedKernel {
     #[inline(always)]
-    fn mu(&self, u: f64) -> f64 {
+    fn mu_v<V: Lanes>(&self, u: V) -> V {
         let a = u.abs();
-        let e2 = tanh_numerator(self.two_g2 * a);
-        let e3 = tanh_numerator(self.two_g3 * a);
-        let d2 = e2 + 2.0;
-        let d3 = e3 + 2.0;
-        let num = fma(self.two_g1, e2 - e3, self.g4 * e2 * d3);
-        odd(fma(self.g6, a, num / (d2 * d3)), u)
+        let e2 = numerator(self.two_g2, a, self.e_sat);
+        let e3 = numerator(self.two_g3, a, self.e_sat);
+        let two = V::splat(2.0);
+        let d2 = e2.add(two);
+        let d3 = e3.add(two);
+        let num = V::splat(self.two_g1).fma(e2.sub(e3), V::splat(self.g4).mul(e2).mul(d3));
+        V::splat(self.g6)
+            .fma(a, num.div(d2.mul(d3)))
+            .flip_sign_of(u)
     }
 }
 
@@ -250,13 +276,16 @@ impl Mu for MakkarSharedKernel {
 pub(crate) struct CoulombKernel {
     mu: f64,
     two_over_v_reg: f64,
+    e_sat: f64,
 }
 
 impl Mu for CoulombKernel {
     #[inline(always)]
-    fn mu(&self, u: f64) -> f64 {
-        let e = tanh_numerator(self.two_over_v_reg * u.abs());
-        odd(self.mu * (e / (e + 2.0)), u)
+    fn mu_v<V: Lanes>(&self, u: V) -> V {
+        let e = numerator(self.two_over_v_reg, u.abs(), self.e_sat);
+        V::splat(self.mu)
+            .mul(e.div(e.add(V::splat(2.0))))
+            .flip_sign_of(u)
     }
 }
 
@@ -269,21 +298,26 @@ pub(crate) struct ExpStribeckKernel<const D: u8> {
     delta: f64,
     viscous: f64,
     two_over_v_reg: f64,
+    e_sat: f64,
 }
 
 impl<const D: u8> Mu for ExpStribeckKernel<D> {
     #[inline(always)]
-    fn mu(&self, u: f64) -> f64 {
+    fn mu_v<V: Lanes>(&self, u: V) -> V {
         let a = u.abs();
-        let z = a * self.inv_v_s;
+        let z = a.mul(V::splat(self.inv_v_s));
         let y = match D {
             1 => z,
-            2 => z * z,
-            _ => z.powf(self.delta),
+            2 => z.mul(z),
+            _ => {
+                let delta = self.delta;
+                z.map(|zl| zl.powf(delta))
+            }
         };
-        let f = fma(self.dmu, exp_neg(y), self.mu_c);
-        let e = tanh_numerator(self.two_over_v_reg * a);
-        odd(fma(f, e / (e + 2.0), self.viscous * a), u)
+        let f = V::splat(self.dmu).fma(exp_neg_v(y), V::splat(self.mu_c));
+        let e = numerator(self.two_over_v_reg, a, self.e_sat);
+        f.fma(e.div(e.add(V::splat(2.0))), V::splat(self.viscous).mul(a))
+            .flip_sign_of(u)
     }
 }
 
@@ -300,6 +334,7 @@ pub(crate) enum Kernel {
 
 impl FrictionLaw {
     pub(crate) fn kernel(&self) -> Kernel {
+        let e_sat = tanh_numerator(2.0 * TANH_SATURATION);
         match *self {
             FrictionLaw::Makkar { g } => {
                 let [g1, g2, g3, g4, g5, g6] = g;
@@ -310,6 +345,7 @@ impl FrictionLaw {
                         two_g3: 2.0 * g3,
                         g4,
                         g6,
+                        e_sat,
                     })
                 } else {
                     Kernel::Makkar(MakkarKernel {
@@ -319,12 +355,14 @@ impl FrictionLaw {
                         g4,
                         two_g5: 2.0 * g5,
                         g6,
+                        e_sat,
                     })
                 }
             }
             FrictionLaw::Coulomb { mu, v_reg } => Kernel::Coulomb(CoulombKernel {
                 mu,
                 two_over_v_reg: 2.0 / v_reg,
+                e_sat,
             }),
             FrictionLaw::ExponentialStribeck {
                 mu_s,
@@ -357,6 +395,7 @@ fn exp_kernel<const D: u8>(
         delta,
         viscous,
         two_over_v_reg: 2.0 / v_reg,
+        e_sat: tanh_numerator(2.0 * TANH_SATURATION),
     }
 }
 
@@ -395,9 +434,16 @@ macro_rules! with_kernel {
 pub(crate) use with_kernel;
 
 #[inline(always)]
-fn mu_slice_kernel<M: Mu>(law: &M, v: &[f64], out: &mut [f64]) {
-    for (o, &u) in out.iter_mut().zip(v) {
-        *o = law.mu(u);
+fn mu_slice_kernel<V: Lanes, M: Mu>(law: &M, v: &[f64], out: &mut [f64]) {
+    let n = v.len().min(out.len());
+    let full = n - n % V::LANES;
+    let mut i = 0;
+    while i < full {
+        law.mu_v(V::load(&v[i..])).store(&mut out[i..]);
+        i += V::LANES;
+    }
+    for j in full..n {
+        out[j] = law.mu(v[j]);
     }
 }
 

@@ -3,8 +3,10 @@
 //! The kernels (friction laws, the chain's right-hand side, the RK4 step) are written once as
 //! plain `#[inline(always)]` Rust over slices; each is instantiated inside a wrapper compiled
 //! with `#[target_feature(enable = ...)]` so that the compiler vectorises it for AVX-512 (8
-//! lanes) or AVX2 (4 lanes), plus a baseline build. The arithmetic is the same IEEE expression
-//! tree on every path (fused multiply-adds are explicit `mul_add`, never contracted by the
+//! lanes) or AVX2 (4 lanes), plus a baseline build. The friction laws use explicit vectors
+//! ([`crate::lanes`]) so that they can skip saturated terms a whole vector at a time; the
+//! chain's loops are autovectorised. The arithmetic is the same IEEE expression tree on every
+//! path (fused multiply-adds are explicit `mul_add` / FMA intrinsics, never contracted by the
 //! compiler), so all paths give bit-identical results; the baseline build only differs in
 //! speed (without hardware FMA, `mul_add` is a correctly rounded library call).
 
@@ -75,8 +77,10 @@ impl Isa {
 }
 
 /// Define `$name(isa, args...)` that runs the `#[inline(always)]` generic kernel `$kernel`
-/// compiled for the chosen instruction set. Usage:
-/// `dispatch_kernel!(fn name<M: Mu>(a: &[f64], ...) -> R => kernel::<M>);`
+/// compiled for the chosen instruction set; the kernel's first generic parameter is the
+/// [`crate::lanes::Lanes`] type of that instruction set (`F64x8`, `F64x4` or `f64`). Usage:
+/// `dispatch_kernel!(fn name<M: Mu>(a: &[f64], ...) -> R => kernel);` with
+/// `fn kernel<V: Lanes, M: Mu>(a: &[f64], ...) -> R`.
 macro_rules! dispatch_kernel {
     (
         $(#[$meta:meta])*
@@ -94,12 +98,12 @@ macro_rules! dispatch_kernel {
                 #[target_feature(enable = "avx512f,avx2,fma")]
                 #[allow(clippy::too_many_arguments)]
                 fn avx512<$($g: $bound,)* $(const $c: $cty,)*>($($arg: $ty),*) $(-> $ret)? {
-                    $kernel::<$($g,)* $($c,)*>($($arg),*)
+                    $kernel::<$crate::lanes::F64x8, $($g,)* $($c,)*>($($arg),*)
                 }
                 #[target_feature(enable = "avx2,fma")]
                 #[allow(clippy::too_many_arguments)]
                 fn avx2<$($g: $bound,)* $(const $c: $cty,)*>($($arg: $ty),*) $(-> $ret)? {
-                    $kernel::<$($g,)* $($c,)*>($($arg),*)
+                    $kernel::<$crate::lanes::F64x4, $($g,)* $($c,)*>($($arg),*)
                 }
                 // `resolve` re-checks the CPU (a cached load), so a caller-made `Isa` value
                 // can never run instructions the CPU lacks.
@@ -113,7 +117,7 @@ macro_rules! dispatch_kernel {
             }
             #[cfg(not(target_arch = "x86_64"))]
             let _ = isa;
-            $kernel::<$($g,)* $($c,)*>($($arg),*)
+            $kernel::<f64, $($g,)* $($c,)*>($($arg),*)
         }
     };
 }

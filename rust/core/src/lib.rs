@@ -16,6 +16,7 @@ pub mod chain;
 pub mod friction;
 pub mod integrate;
 pub mod isa;
+pub(crate) mod lanes;
 pub mod simd_math;
 pub mod stability;
 

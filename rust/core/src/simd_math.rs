@@ -18,11 +18,7 @@
 //! `expm1 x = 2^k expm1 r + (2^k - 1)` (exact for k = 0, no cancellation for k != 0 since then
 //! |x| > ln2/2) and `tanh |x| = E / (E + 2)` with `E = expm1(2|x|)`.
 
-/// Fused multiply-add `a * b + c` with one rounding (hardware FMA on the SIMD paths).
-#[inline(always)]
-pub(crate) fn fma(a: f64, b: f64, c: f64) -> f64 {
-    a.mul_add(b, c)
-}
+use crate::lanes::Lanes;
 
 /// 1.5 * 2^52: adding it rounds a |value| < 2^51 to an integer held in the low mantissa bits.
 const SHIFT: f64 = 6_755_399_441_055_744.0;
@@ -48,46 +44,61 @@ const Q: [f64; 10] = [
 /// Range reduction: returns (r, 2^k) with x = k ln2 + r, |r| <= ~ln2/2.
 /// Valid for x in [-708, 709] (2^k stays a normal number).
 #[inline(always)]
-fn reduce(x: f64) -> (f64, f64) {
-    let t = fma(x, LOG2_E, SHIFT);
-    let k = t - SHIFT;
-    let r = fma(-k, LN2_HI, x);
-    let r = fma(-k, LN2_LO, r);
+fn reduce<V: Lanes>(x: V) -> (V, V) {
+    let t = x.fma(V::splat(LOG2_E), V::splat(SHIFT));
+    let k = t.sub(V::splat(SHIFT));
+    let r = k.neg().fma(V::splat(LN2_HI), x);
+    let r = k.neg().fma(V::splat(LN2_LO), r);
     // The low mantissa bits of t hold 2^51 + k; (2^51 + k + 1023) << 52 keeps k + 1023 only.
-    let scale = f64::from_bits(t.to_bits().wrapping_add(1023) << 52);
-    (r, scale)
+    (r, V::exp2_of_shifted(t))
 }
 
 /// expm1(r) for |r| <= ~ln2/2.
 #[inline(always)]
-fn expm1_reduced(r: f64) -> f64 {
-    let mut q = Q[0];
-    for &c in &Q[1..] {
-        q = fma(q, r, c);
-    }
-    fma(r * r, q, r)
+fn expm1_reduced<V: Lanes>(r: V) -> V {
+    // Estrin's scheme (Q is highest degree first): half the dependency depth of Horner's,
+    // which matters more than the three extra operations in the latency-bound kernels.
+    let c = |j: usize| V::splat(Q[9 - j]);
+    let r2 = r.mul(r);
+    let r4 = r2.mul(r2);
+    let r8 = r4.mul(r4);
+    let p01 = c(1).fma(r, c(0));
+    let p23 = c(3).fma(r, c(2));
+    let p45 = c(5).fma(r, c(4));
+    let p67 = c(7).fma(r, c(6));
+    let p89 = c(9).fma(r, c(8));
+    let p03 = p23.fma(r2, p01);
+    let p47 = p67.fma(r2, p45);
+    let p07 = p47.fma(r4, p03);
+    let q = p89.fma(r8, p07);
+    r2.fma(q, r)
 }
 
 /// `exp(x) - 1` for x in [-708, 709] (outside that range the result is meaningless; callers
 /// clamp). NaN in gives NaN out.
 #[inline(always)]
 pub fn expm1(x: f64) -> f64 {
+    expm1_v(x)
+}
+
+#[inline(always)]
+pub(crate) fn expm1_v<V: Lanes>(x: V) -> V {
     let (r, s) = reduce(x);
-    let p = expm1_reduced(r);
-    fma(s, p, s - 1.0)
+    s.fma(expm1_reduced(r), s.sub(V::splat(1.0)))
 }
 
 /// `exp(-y)` for y >= 0: exact zero beyond y = 708 (where `std` gives a subnormal < 3.3e-308).
 #[inline(always)]
 pub fn exp_neg(y: f64) -> f64 {
-    let yc = if y > 708.0 { 708.0 } else { y };
-    let (r, s) = reduce(-yc);
-    let e = fma(s, expm1_reduced(r), s);
-    if y > 708.0 {
-        0.0
-    } else {
-        e
-    }
+    exp_neg_v(y)
+}
+
+#[inline(always)]
+pub(crate) fn exp_neg_v<V: Lanes>(y: V) -> V {
+    let (r, s) = reduce(y.clamp_above(708.0).neg());
+    let e = s.fma(expm1_reduced(r), s);
+    // Where y > 708: exactly 0 (NaN compares false and stays NaN).
+    e.zero_where_gt(y, 708.0)
 }
 
 /// Argument above which tanh is exactly 1 in double precision (tanh(19.5) rounds to 1).
@@ -95,14 +106,19 @@ pub(crate) const TANH_SATURATION: f64 = 20.0;
 
 /// `expm1(2a)` for a >= 0, with `a` clamped to the saturation of tanh; NaN stays NaN.
 /// Then `tanh(a) = E / (E + 2)`.
+///
+/// On this range (`0 <= 2a <= 40`, so `0 <= k <= 58`) one fused step reduces the argument:
+/// `r = 2a - k LN2_HI` misses `k (ln2 - LN2_HI) < 1.4e-15`, a relative error of `E` that
+/// reaches tanh only as `2 / (E + 2)` times it (`E >= 2^k - 1`): below 1e-16 for every k > 0,
+/// and k = 0 is exact.
 #[inline(always)]
-pub(crate) fn tanh_numerator(two_a: f64) -> f64 {
-    let y = if two_a > 2.0 * TANH_SATURATION {
-        2.0 * TANH_SATURATION
-    } else {
-        two_a
-    };
-    expm1(y)
+pub(crate) fn tanh_numerator<V: Lanes>(two_a: V) -> V {
+    let y = two_a.clamp_above(2.0 * TANH_SATURATION);
+    let t = y.fma(V::splat(LOG2_E), V::splat(SHIFT));
+    let k = t.sub(V::splat(SHIFT));
+    let r = k.neg().fma(V::splat(LN2_HI), y);
+    let s = V::exp2_of_shifted(t);
+    s.fma(expm1_reduced(r), s.sub(V::splat(1.0)))
 }
 
 /// Hyperbolic tangent, branch-free and vectorisable (see the module notes for accuracy).

@@ -4,22 +4,25 @@
 //! stage 1 at `(x, v)`; stage 2 at `(x + h/2 v1, v + h/2 a1)`; stage 3 at
 //! `(x + h/2 v2, v + h/2 a2)`; stage 4 at `(x + h v3, v + h a3)`;
 //! `x += h/6 (v1 + 2 v2 + 2 v3 + v4)`, `v += h/6 (a1 + 2 a2 + 2 a3 + a4)`.
-//! Each pass evaluates one stage's accelerations (friction law, springs, dampers) and writes
-//! the next stage's state and the running sums in the same sweep, so a step reads and writes
-//! each array a handful of times, all in L1 (10–16 arrays of n doubles). No allocation per
-//! step; the passes are compiled per instruction set (see [`crate::isa`]).
-use crate::chain::{node_accel, sweep, Coef};
+//! Each pass evaluates one stage's accelerations (friction law, springs, dampers) one SIMD
+//! vector of nodes at a time ([`crate::lanes`]; the free ends and the tail on the same code in
+//! `f64`) and writes the next stage's state and the running sums in the same sweep, so a step
+//! reads and writes each array a handful of times, all in L1 (10–16 arrays of n doubles). A
+//! vector skips a tanh saturated in all its lanes (exact, and the common case for the steep
+//! Stribeck term away from stick). No allocation per step; the passes are compiled per
+//! instruction set (see [`crate::isa`]).
+use crate::chain::{node_accel, sweep_lanes, Coef};
 use crate::error::Result;
 use crate::friction::{with_kernel, Mu};
 use crate::isa::dispatch_kernel;
-use crate::simd_math::fma;
+use crate::lanes::Lanes;
 
 use super::{non_finite_error, Prepared, Recorder};
 
 /// Stage 1: accelerations at `(x, v)`; next stage `(x + hc v, v + hc a)`; sums start.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn pass1<M: Mu, const E: bool>(
+fn pass1<V: Lanes, M: Mu, const E: bool>(
     law: &M,
     co: &Coef,
     omega: f64,
@@ -38,29 +41,31 @@ fn pass1<M: Mu, const E: bool>(
     let n = x.len();
     let (r, nm, x, v) = (&r[..n], &nm[..n], &x[..n], &v[..n]);
     let (xn, vn, ax, av) = (&mut xn[..n], &mut vn[..n], &mut ax[..n], &mut av[..n]);
-    let (pw, pd) = if E {
-        (&mut pw[..n], &mut pd[..n])
-    } else {
-        (&mut pw[..0], &mut pd[..0])
-    };
-    sweep!(n, x, v, |i, lx, lv| {
-        let (a, f, d) = node_accel(law, co, omega, r[i], nm[i], x[i], v[i], lx, lv);
-        xn[i] = fma(hc, v[i], x[i]);
-        vn[i] = fma(hc, a, v[i]);
-        ax[i] = v[i];
-        av[i] = a;
-        if E {
-            pw[i] = f * v[i];
-            pd[i] = d * v[i];
-        }
-    });
+    macro_rules! body {
+        ($L:ty, $i:expr, $nb:expr) => {{
+            let i = $i;
+            let ld = |s: &[f64]| <$L>::load(&s[i..]);
+            let (xi, vi) = (ld(x), ld(v));
+            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld(r), ld(nm), xi, vi, $nb);
+            let h = <$L>::splat(hc);
+            h.fma(vi, xi).store(&mut xn[i..]);
+            h.fma(a, vi).store(&mut vn[i..]);
+            vi.store(&mut ax[i..]);
+            a.store(&mut av[i..]);
+            if E {
+                f.mul(vi).store(&mut pw[i..]);
+                d.mul(vi).store(&mut pd[i..]);
+            }
+        }};
+    }
+    sweep_lanes!(V, n, x, v, co, body);
 }
 
 /// Stages 2 and 3: accelerations at `(xs, vs)`; next stage `(x + hc vs, v + hc a)`;
 /// sums `+= 2 (vs, a)`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn pass23<M: Mu, const E: bool>(
+fn pass23<V: Lanes, M: Mu, const E: bool>(
     law: &M,
     co: &Coef,
     omega: f64,
@@ -81,29 +86,34 @@ fn pass23<M: Mu, const E: bool>(
     let n = x.len();
     let (r, nm, xs, vs, x, v) = (&r[..n], &nm[..n], &xs[..n], &vs[..n], &x[..n], &v[..n]);
     let (xn, vn, ax, av) = (&mut xn[..n], &mut vn[..n], &mut ax[..n], &mut av[..n]);
-    let (pw, pd) = if E {
-        (&mut pw[..n], &mut pd[..n])
-    } else {
-        (&mut pw[..0], &mut pd[..0])
-    };
-    sweep!(n, xs, vs, |i, lx, lv| {
-        let (a, f, d) = node_accel(law, co, omega, r[i], nm[i], xs[i], vs[i], lx, lv);
-        xn[i] = fma(hc, vs[i], x[i]);
-        vn[i] = fma(hc, a, v[i]);
-        ax[i] = fma(2.0, vs[i], ax[i]);
-        av[i] = fma(2.0, a, av[i]);
-        if E {
-            pw[i] = fma(2.0, f * vs[i], pw[i]);
-            pd[i] = fma(2.0, d * vs[i], pd[i]);
-        }
-    });
+    macro_rules! body {
+        ($L:ty, $i:expr, $nb:expr) => {{
+            let i = $i;
+            let ld = |s: &[f64]| <$L>::load(&s[i..]);
+            let (xsi, vsi) = (ld(xs), ld(vs));
+            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld(r), ld(nm), xsi, vsi, $nb);
+            let h = <$L>::splat(hc);
+            let two = <$L>::splat(2.0);
+            h.fma(vsi, ld(x)).store(&mut xn[i..]);
+            h.fma(a, ld(v)).store(&mut vn[i..]);
+            two.fma(vsi, <$L>::load(&ax[i..])).store(&mut ax[i..]);
+            two.fma(a, <$L>::load(&av[i..])).store(&mut av[i..]);
+            if E {
+                two.fma(f.mul(vsi), <$L>::load(&pw[i..]))
+                    .store(&mut pw[i..]);
+                two.fma(d.mul(vsi), <$L>::load(&pd[i..]))
+                    .store(&mut pd[i..]);
+            }
+        }};
+    }
+    sweep_lanes!(V, n, xs, vs, co, body);
 }
 
 /// Stage 4: accelerations at `(xs, vs)`; `x += h6 (ax + vs)`, `v += h6 (av + a)`; the
 /// per-node work sums likewise.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn pass4<M: Mu, const E: bool>(
+fn pass4<V: Lanes, M: Mu, const E: bool>(
     law: &M,
     co: &Coef,
     omega: f64,
@@ -124,20 +134,26 @@ fn pass4<M: Mu, const E: bool>(
     let n = xs.len();
     let (r, nm, xs, vs, ax, av) = (&r[..n], &nm[..n], &xs[..n], &vs[..n], &ax[..n], &av[..n]);
     let (x, v) = (&mut x[..n], &mut v[..n]);
-    let (pw, pd, wf, wd) = if E {
-        (&pw[..n], &pd[..n], &mut wf[..n], &mut wd[..n])
-    } else {
-        (&pw[..0], &pd[..0], &mut wf[..0], &mut wd[..0])
-    };
-    sweep!(n, xs, vs, |i, lx, lv| {
-        let (a, f, d) = node_accel(law, co, omega, r[i], nm[i], xs[i], vs[i], lx, lv);
-        x[i] = fma(h6, ax[i] + vs[i], x[i]);
-        v[i] = fma(h6, av[i] + a, v[i]);
-        if E {
-            wf[i] = fma(h6, fma(f, vs[i], pw[i]), wf[i]);
-            wd[i] = fma(h6, fma(d, vs[i], pd[i]), wd[i]);
-        }
-    });
+    macro_rules! body {
+        ($L:ty, $i:expr, $nb:expr) => {{
+            let i = $i;
+            let ld = |s: &[f64]| <$L>::load(&s[i..]);
+            let (xsi, vsi) = (ld(xs), ld(vs));
+            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld(r), ld(nm), xsi, vsi, $nb);
+            let h = <$L>::splat(h6);
+            let xi = <$L>::load(&x[i..]);
+            let vi = <$L>::load(&v[i..]);
+            h.fma(ld(ax).add(vsi), xi).store(&mut x[i..]);
+            h.fma(ld(av).add(a), vi).store(&mut v[i..]);
+            if E {
+                let wfi = <$L>::load(&wf[i..]);
+                let wdi = <$L>::load(&wd[i..]);
+                h.fma(f.fma(vsi, ld(pw)), wfi).store(&mut wf[i..]);
+                h.fma(d.fma(vsi, ld(pd)), wdi).store(&mut wd[i..]);
+            }
+        }};
+    }
+    sweep_lanes!(V, n, xs, vs, co, body);
 }
 
 /// Whether every entry is finite (branch-free, vectorised).
@@ -188,7 +204,7 @@ impl Buffers {
 /// `t`, `t + h/2`, `t + h`. Returns whether the new state is finite.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn step_kernel<M: Mu, const E: bool>(
+fn step_kernel<V: Lanes, M: Mu, const E: bool>(
     law: &M,
     co: &Coef,
     h: f64,
@@ -201,19 +217,19 @@ fn step_kernel<M: Mu, const E: bool>(
 ) -> bool {
     let h2 = 0.5 * h;
     let h6 = h / 6.0;
-    pass1::<M, E>(
+    pass1::<V, M, E>(
         law, co, omega[0], h2, r, nm[0], x, v, &mut b.xa, &mut b.va, &mut b.ax, &mut b.av,
         &mut b.pw, &mut b.pd,
     );
-    pass23::<M, E>(
+    pass23::<V, M, E>(
         law, co, omega[1], h2, r, nm[1], &b.xa, &b.va, x, v, &mut b.xb, &mut b.vb, &mut b.ax,
         &mut b.av, &mut b.pw, &mut b.pd,
     );
-    pass23::<M, E>(
+    pass23::<V, M, E>(
         law, co, omega[1], h, r, nm[1], &b.xb, &b.vb, x, v, &mut b.xa, &mut b.va, &mut b.ax,
         &mut b.av, &mut b.pw, &mut b.pd,
     );
-    pass4::<M, E>(
+    pass4::<V, M, E>(
         law, co, omega[2], h6, r, nm[2], &b.xa, &b.va, x, v, &b.ax, &b.av, &b.pw, &b.pd, &mut b.wf,
         &mut b.wd,
     );
