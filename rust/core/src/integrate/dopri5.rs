@@ -18,6 +18,7 @@
 use crate::chain::{rhs, Coef};
 use crate::error::{Error, Result};
 use crate::friction::{with_kernel, Mu};
+use crate::isa::dispatch_kernel;
 
 use super::{non_finite_error, Prepared, Recorder};
 
@@ -79,6 +80,59 @@ fn eps_at(t: f64) -> f64 {
     f64::from_bits(a.to_bits() + 1) - a
 }
 
+/// `acc = sum_j w[j] k[j]` (node by node, the terms in j order).
+#[inline(always)]
+fn combine(w: &[f64], k: &[Vec<f64>], acc: &mut [f64]) {
+    acc.fill(0.0);
+    for (&wj, kj) in w.iter().zip(k) {
+        for (o, &kji) in acc.iter_mut().zip(kj) {
+            *o += wj * kji;
+        }
+    }
+}
+
+/// A stage's state: `out = y + h sum_j w[j] k[j]`.
+#[inline(always)]
+fn stage_kernel<V>(w: &[f64], k: &[Vec<f64>], h: f64, y: &[f64], acc: &mut [f64], out: &mut [f64]) {
+    combine(w, k, acc);
+    for ((o, &yi), &ai) in out.iter_mut().zip(y).zip(acc.iter()) {
+        *o = yi + h * ai;
+    }
+}
+
+/// The ode45 error norm of one half of the state, `max_i |h sum_j E_j k_j| / max(atol,
+/// rtol max(|y_i|, |ynew_i|))`. The ratios are >= 0 (or NaN with the sign bit clear), so their
+/// maximum is the maximum of their bit patterns (NaN propagates), a vectorisable reduction.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn error_kernel<V>(
+    k: &[Vec<f64>],
+    h: f64,
+    rtol: f64,
+    atol: f64,
+    y: &[f64],
+    ynew: &[f64],
+    acc: &mut [f64],
+) -> f64 {
+    combine(&E, k, acc);
+    for ((a, &yi), &yni) in acc.iter_mut().zip(y).zip(ynew) {
+        let scale = atol.max(rtol * yi.abs().max(yni.abs()));
+        *a = (h * *a).abs() / scale;
+    }
+    f64::from_bits(acc.iter().fold(0u64, |m, r| m.max(r.to_bits())))
+}
+
+dispatch_kernel! {
+    fn stage<>(w: &[f64], k: &[Vec<f64>], h: f64, y: &[f64], acc: &mut [f64], out: &mut [f64])
+        => stage_kernel
+}
+
+dispatch_kernel! {
+    fn error_norm<>(
+        k: &[Vec<f64>], h: f64, rtol: f64, atol: f64, y: &[f64], ynew: &[f64], acc: &mut [f64]
+    ) -> f64 => error_kernel
+}
+
 /// Run the whole interval; returns (accepted, rejected) steps.
 pub(super) fn run(p: &Prepared<'_>, rec: &mut Recorder) -> Result<(usize, usize)> {
     with_kernel!(p.problem.friction, k => run_law(p, k, rec))
@@ -105,13 +159,16 @@ struct Rhs<'a, M: Mu> {
     law: &'a M,
     co: Coef,
     inv_m: f64,
+    constant_force: bool,
 }
 
 impl<M: Mu> Rhs<'_, M> {
     /// Accelerations at `(t, x, v)` into `a`; returns the friction and damping power (W).
     fn eval(&self, t: f64, x: &[f64], v: &[f64], a: &mut [f64], s: &mut Scratch) -> (f64, f64) {
         let prob = self.p.problem;
-        prob.normal_force.eval_into(t, self.inv_m, &mut s.nm);
+        if !self.constant_force {
+            prob.normal_force.eval_into(t, self.inv_m, &mut s.nm);
+        }
         let omega = prob.omega.at(t);
         rhs::<M>(
             self.p.isa,
@@ -149,6 +206,7 @@ fn run_law<M: Mu>(p: &Prepared<'_>, law: &M, rec: &mut Recorder) -> Result<(usiz
         law,
         co: p.chain.coef(),
         inv_m: 1.0 / p.chain.m,
+        constant_force: prob.normal_force.is_constant(),
     };
     let (rtol, atol) = (p.rtol, p.atol);
     let pow = 0.2;
@@ -160,6 +218,7 @@ fn run_law<M: Mu>(p: &Prepared<'_>, law: &M, rec: &mut Recorder) -> Result<(usiz
         f: vec![0.0; n],
         d: vec![0.0; n],
     };
+    prob.normal_force.eval_into(0.0, f.inv_m, &mut scratch.nm);
     let mut st = Stages {
         kx: vec![vec![0.0; n]; 7],
         kv: vec![vec![0.0; n]; 7],
@@ -170,6 +229,7 @@ fn run_law<M: Mu>(p: &Prepared<'_>, law: &M, rec: &mut Recorder) -> Result<(usiz
     let mut v = prob.v0.clone();
     let mut xs = vec![0.0; n];
     let mut vs = vec![0.0; n];
+    let mut acc = vec![0.0; n];
     let mut xi = vec![0.0; n];
     let mut vi = vec![0.0; n];
     let (mut work, mut diss) = (0.0, 0.0);
@@ -216,37 +276,22 @@ fn run_law<M: Mu>(p: &Prepared<'_>, law: &M, rec: &mut Recorder) -> Result<(usiz
             h = t_new - t;
             // Stages 2..7 (stage 7 is the 5th-order solution).
             for s in 1..7 {
-                let row = &A[s];
-                for i in 0..n {
-                    let mut sx = 0.0;
-                    let mut sv = 0.0;
-                    for ((&aj, kx), kv) in row[..s].iter().zip(&st.kx).zip(&st.kv) {
-                        sx += aj * kx[i];
-                        sv += aj * kv[i];
-                    }
-                    xs[i] = x[i] + h * sx;
-                    vs[i] = v[i] + h * sv;
-                }
+                // xs = x + h sum_j A[s][j] kx[j] (the sum in j order; node loops innermost).
+                stage(p.isa, &A[s][..s], &st.kx, h, &x, &mut acc, &mut xs);
+                stage(p.isa, &A[s][..s], &st.kv, h, &v, &mut acc, &mut vs);
                 st.kx[s].copy_from_slice(&vs);
                 let (pfs, pds) = f.eval(t + C[s] * h, &xs, &vs, &mut st.kv[s], &mut scratch);
                 st.pf[s] = pfs;
                 st.pd[s] = pds;
             }
             // Error in the ode45 norm; xs/vs hold the new state.
-            let mut err = 0.0_f64;
-            for (ks, (y, yn)) in [(&st.kx, (&x, &xs)), (&st.kv, (&v, &vs))] {
-                for i in 0..n {
-                    let mut e = 0.0;
-                    for (j, &ej) in E.iter().enumerate() {
-                        e += ej * ks[j][i];
-                    }
-                    let scale = atol.max(rtol * y[i].abs().max(yn[i].abs()));
-                    let r = (h * e).abs() / scale;
-                    if r > err || r.is_nan() {
-                        err = r;
-                    }
-                }
-            }
+            let ex = error_norm(p.isa, &st.kx, h, rtol, atol, &x, &xs, &mut acc);
+            let ev = error_norm(p.isa, &st.kv, h, rtol, atol, &v, &vs, &mut acc);
+            let err = if ex.is_nan() || ev.is_nan() {
+                f64::NAN
+            } else {
+                ex.max(ev)
+            };
             if err > 1.0 {
                 rejected += 1;
                 if absh <= hmin {
