@@ -91,8 +91,10 @@ fn combine(w: &[f64], k: &[Vec<f64>], acc: &mut [f64]) {
     }
 }
 
-/// A stage's state: `out = y + h sum_j w[j] k[j]`.
+/// A stage's state: `out = y + h sum_j w[j] k[j]`. (`V`, the lane type the dispatcher passes,
+/// is unused: these loops are autovectorised.)
 #[inline(always)]
+#[allow(clippy::extra_unused_type_parameters)]
 fn stage_kernel<V>(w: &[f64], k: &[Vec<f64>], h: f64, y: &[f64], acc: &mut [f64], out: &mut [f64]) {
     combine(w, k, acc);
     for ((o, &yi), &ai) in out.iter_mut().zip(y).zip(acc.iter()) {
@@ -104,7 +106,7 @@ fn stage_kernel<V>(w: &[f64], k: &[Vec<f64>], h: f64, y: &[f64], acc: &mut [f64]
 /// rtol max(|y_i|, |ynew_i|))`. The ratios are >= 0 (or NaN with the sign bit clear), so their
 /// maximum is the maximum of their bit patterns (NaN propagates), a vectorisable reduction.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::extra_unused_type_parameters)]
 fn error_kernel<V>(
     k: &[Vec<f64>],
     h: f64,
