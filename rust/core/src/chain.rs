@@ -185,11 +185,13 @@ pub(crate) fn node_accel<L: Lanes, M: Mu>(
 }
 
 /// Visit every node of the chain with its neighbour terms, calling the caller's body macro as
-/// `$body!(L, i, nb)` where `L` is the lane type (the SIMD type `$V` for whole vectors of
-/// interior nodes, `f64` for the free ends, the interior's tail and a single node), `i` the
-/// first node and `nb = (nx, nv, k0, c0)`: the sums of the neighbours' displacements and
-/// velocities and the nodes' own per-mass stiffness and damping (one neighbour at the free
-/// ends, none for a single node). The body loads its own node arrays at `i` with `L::load`.
+/// `$body!(L, i, nb, skip)` where `L` is the lane type (the SIMD type `$V` for whole vectors of
+/// interior nodes, `f64` for the free ends and short chains), `i` the first node,
+/// `nb = (nx, nv, k0, c0)` the sums of the neighbours' displacements and velocities and the
+/// nodes' own per-mass stiffness and damping (one neighbour at the free ends, none for a
+/// single node), and `skip` the number of leading lanes the body must not store (the last
+/// vector of the interior is shifted back to end at node n-2, overlapping nodes already done;
+/// the body stores with `store_skip`). The body loads its node arrays at `i` with `L::load`.
 macro_rules! sweep_lanes {
     ($V:ty, $n:expr, $xs:expr, $vs:expr, $co:expr, $body:ident) => {{
         use $crate::lanes::Lanes as _;
@@ -198,39 +200,51 @@ macro_rules! sweep_lanes {
         let vs: &[f64] = &$vs[..n];
         let co: &$crate::chain::Coef = $co;
         if n == 1 {
-            $body!(f64, 0usize, (0.0f64, 0.0f64, co.k, co.c));
+            $body!(f64, 0usize, (0.0f64, 0.0f64, co.k, co.c), 0usize);
         } else {
-            $body!(f64, 0usize, (xs[1], vs[1], co.k_end, co.c_end));
+            $body!(f64, 0usize, (xs[1], vs[1], co.k_end, co.c_end), 0usize);
             let w = <$V>::LANES;
             let (k_int, c_int) = (<$V>::splat(co.k_int), <$V>::splat(co.c_int));
+            macro_rules! neighbours {
+                ($j:expr) => {{
+                    let j: usize = $j;
+                    let nx = <$V>::load(&xs[j - 1..]).add(<$V>::load(&xs[j + 1..]));
+                    let nv = <$V>::load(&vs[j - 1..]).add(<$V>::load(&vs[j + 1..]));
+                    (nx, nv, k_int, c_int)
+                }};
+            }
             let mut i = 1usize;
             while i + 2 * w < n {
-                let nx = <$V>::load(&xs[i - 1..]).add(<$V>::load(&xs[i + 1..]));
-                let nv = <$V>::load(&vs[i - 1..]).add(<$V>::load(&vs[i + 1..]));
-                $body!($V, i, (nx, nv, k_int, c_int));
-                let j = i + w;
-                let nx = <$V>::load(&xs[j - 1..]).add(<$V>::load(&xs[j + 1..]));
-                let nv = <$V>::load(&vs[j - 1..]).add(<$V>::load(&vs[j + 1..]));
-                $body!($V, j, (nx, nv, k_int, c_int));
+                $body!($V, i, neighbours!(i), 0usize);
+                $body!($V, i + w, neighbours!(i + w), 0usize);
                 i += 2 * w;
             }
             while i + w < n {
-                let nx = <$V>::load(&xs[i - 1..]).add(<$V>::load(&xs[i + 1..]));
-                let nv = <$V>::load(&vs[i - 1..]).add(<$V>::load(&vs[i + 1..]));
-                $body!($V, i, (nx, nv, k_int, c_int));
+                $body!($V, i, neighbours!(i), 0usize);
                 i += w;
             }
-            while i + 1 < n {
-                let nb = (
-                    xs[i - 1] + xs[i + 1],
-                    vs[i - 1] + vs[i + 1],
-                    co.k_int,
-                    co.c_int,
-                );
-                $body!(f64, i, nb);
-                i += 1;
+            if i + 1 < n && n >= w + 2 {
+                // The interior's tail: one vector ending at node n-2, storing only new lanes.
+                let start = n - 1 - w;
+                $body!($V, start, neighbours!(start), i - start);
+            } else {
+                while i + 1 < n {
+                    let nb = (
+                        xs[i - 1] + xs[i + 1],
+                        vs[i - 1] + vs[i + 1],
+                        co.k_int,
+                        co.c_int,
+                    );
+                    $body!(f64, i, nb, 0usize);
+                    i += 1;
+                }
             }
-            $body!(f64, n - 1, (xs[n - 2], vs[n - 2], co.k_end, co.c_end));
+            $body!(
+                f64,
+                n - 1,
+                (xs[n - 2], vs[n - 2], co.k_end, co.c_end),
+                0usize
+            );
         }
     }};
 }
@@ -257,14 +271,18 @@ pub(crate) fn rhs_kernel<V: Lanes, M: Mu>(
     let (r, nm, xo, vo) = (&r[..n], &nm[..n], &x[..n], &v[..n]);
     let (a, f, d) = (&mut a[..n], &mut f[..n], &mut d[..n]);
     macro_rules! body {
-        ($L:ty, $i:expr, $nb:expr) => {{
-            let i = $i;
-            let ld = |s: &[f64]| <$L>::load(&s[i..]);
+        ($L:ty, $i:expr, $nb:expr, $skip:expr) => {{
+            let (i, skip) = ($i, $skip);
+            macro_rules! ld {
+                ($a:expr) => {
+                    <$L>::load(&$a[i..])
+                };
+            }
             let (ai, fi, di) =
-                node_accel::<$L, M>(law, co, omega, ld(r), ld(nm), ld(xo), ld(vo), $nb);
-            ai.store(&mut a[i..]);
-            fi.store(&mut f[i..]);
-            di.store(&mut d[i..]);
+                node_accel::<$L, M>(law, co, omega, ld!(r), ld!(nm), ld!(xo), ld!(vo), $nb);
+            ai.store_skip(&mut a[i..], skip);
+            fi.store_skip(&mut f[i..], skip);
+            di.store_skip(&mut d[i..], skip);
         }};
     }
     sweep_lanes!(V, n, x, v, co, body);

@@ -22,6 +22,9 @@ pub(crate) trait Lanes: Copy {
     fn load(src: &[f64]) -> Self;
     /// Store into `dst[0..LANES]` (`dst.len() >= LANES`).
     fn store(self, dst: &mut [f64]);
+    /// Store lanes `skip..LANES` into `dst[skip..LANES]` (`dst.len() >= LANES`), leaving the
+    /// first `skip` entries untouched.
+    fn store_skip(self, dst: &mut [f64], skip: usize);
     fn splat(x: f64) -> Self;
     fn add(self, b: Self) -> Self;
     fn sub(self, b: Self) -> Self;
@@ -57,6 +60,12 @@ impl Lanes for f64 {
     #[inline(always)]
     fn store(self, dst: &mut [f64]) {
         dst[0] = self;
+    }
+    #[inline(always)]
+    fn store_skip(self, dst: &mut [f64], skip: usize) {
+        if skip == 0 {
+            dst[0] = self;
+        }
     }
     #[inline(always)]
     fn splat(x: f64) -> Self {
@@ -158,6 +167,18 @@ mod x86 {
             unsafe { _mm256_storeu_pd(dst.as_mut_ptr(), self.0) }
         }
         #[inline(always)]
+        fn store_skip(self, dst: &mut [f64], skip: usize) {
+            if skip == 0 {
+                return self.store(dst);
+            }
+            let dst = &mut dst[..4];
+            unsafe {
+                let lane = _mm256_set_epi64x(3, 2, 1, 0);
+                let keep = _mm256_cmpgt_epi64(lane, _mm256_set1_epi64x(skip as i64 - 1));
+                _mm256_maskstore_pd(dst.as_mut_ptr(), keep, self.0)
+            }
+        }
+        #[inline(always)]
         fn splat(x: f64) -> Self {
             F64x4(unsafe { _mm256_set1_pd(x) })
         }
@@ -256,6 +277,15 @@ mod x86 {
         fn store(self, dst: &mut [f64]) {
             let dst = &mut dst[..8];
             unsafe { _mm512_storeu_pd(dst.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn store_skip(self, dst: &mut [f64], skip: usize) {
+            if skip == 0 {
+                return self.store(dst);
+            }
+            let dst = &mut dst[..8];
+            let keep: __mmask8 = if skip >= 8 { 0 } else { 0xFF << skip };
+            unsafe { _mm512_mask_storeu_pd(dst.as_mut_ptr(), keep, self.0) }
         }
         #[inline(always)]
         fn splat(x: f64) -> Self {

@@ -259,6 +259,32 @@ fn results_are_bit_identical_across_isas_and_reruns() {
     }
 }
 
+/// Every chain length exercises a different split into whole vectors, the shifted tail
+/// vector and scalar nodes; all instruction sets must agree on every one.
+#[test]
+fn bit_identical_for_every_chain_length() {
+    for n in [1usize, 2, 3, 4, 5, 8, 9, 10, 11, 17, 18, 19, 26, 34, 35, 50] {
+        let mut p = reference_problem(n.max(2));
+        if n == 1 {
+            p.radius.truncate(1);
+            p.x0.truncate(1);
+            p.v0.truncate(1);
+            p.normal_force = NormalForce::Constant(vec![0.05]);
+        }
+        p.x0 = (0..n).map(|i| 1e-5 * ((i * 7 % 5) as f64 - 2.0)).collect();
+        let mut first: Option<wiperrs_core::Trajectory> = None;
+        for isa in Isa::all_supported() {
+            let mut o = Options::rk4(0.01, 1e-5, 1e4);
+            o.isa = Some(isa);
+            let tr = simulate(&p, &o).unwrap();
+            match &first {
+                None => first = Some(tr),
+                Some(f) => assert_eq!(f.x, tr.x, "n = {n} on {}", isa.name()),
+            }
+        }
+    }
+}
+
 #[test]
 fn stability_guard_refuses_beyond_the_limit_and_runs_below() {
     let p = reference_problem(308);

@@ -42,19 +42,23 @@ fn pass1<V: Lanes, M: Mu, const E: bool>(
     let (r, nm, x, v) = (&r[..n], &nm[..n], &x[..n], &v[..n]);
     let (xn, vn, ax, av) = (&mut xn[..n], &mut vn[..n], &mut ax[..n], &mut av[..n]);
     macro_rules! body {
-        ($L:ty, $i:expr, $nb:expr) => {{
-            let i = $i;
-            let ld = |s: &[f64]| <$L>::load(&s[i..]);
-            let (xi, vi) = (ld(x), ld(v));
-            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld(r), ld(nm), xi, vi, $nb);
+        ($L:ty, $i:expr, $nb:expr, $skip:expr) => {{
+            let (i, skip) = ($i, $skip);
+            macro_rules! ld {
+                ($a:expr) => {
+                    <$L>::load(&$a[i..])
+                };
+            }
+            let (xi, vi) = (ld!(x), ld!(v));
+            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld!(r), ld!(nm), xi, vi, $nb);
             let h = <$L>::splat(hc);
-            h.fma(vi, xi).store(&mut xn[i..]);
-            h.fma(a, vi).store(&mut vn[i..]);
-            vi.store(&mut ax[i..]);
-            a.store(&mut av[i..]);
+            h.fma(vi, xi).store_skip(&mut xn[i..], skip);
+            h.fma(a, vi).store_skip(&mut vn[i..], skip);
+            vi.store_skip(&mut ax[i..], skip);
+            a.store_skip(&mut av[i..], skip);
             if E {
-                f.mul(vi).store(&mut pw[i..]);
-                d.mul(vi).store(&mut pd[i..]);
+                f.mul(vi).store_skip(&mut pw[i..], skip);
+                d.mul(vi).store_skip(&mut pd[i..], skip);
             }
         }};
     }
@@ -87,22 +91,28 @@ fn pass23<V: Lanes, M: Mu, const E: bool>(
     let (r, nm, xs, vs, x, v) = (&r[..n], &nm[..n], &xs[..n], &vs[..n], &x[..n], &v[..n]);
     let (xn, vn, ax, av) = (&mut xn[..n], &mut vn[..n], &mut ax[..n], &mut av[..n]);
     macro_rules! body {
-        ($L:ty, $i:expr, $nb:expr) => {{
-            let i = $i;
-            let ld = |s: &[f64]| <$L>::load(&s[i..]);
-            let (xsi, vsi) = (ld(xs), ld(vs));
-            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld(r), ld(nm), xsi, vsi, $nb);
+        ($L:ty, $i:expr, $nb:expr, $skip:expr) => {{
+            let (i, skip) = ($i, $skip);
+            macro_rules! ld {
+                ($a:expr) => {
+                    <$L>::load(&$a[i..])
+                };
+            }
+            let (xsi, vsi) = (ld!(xs), ld!(vs));
+            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld!(r), ld!(nm), xsi, vsi, $nb);
             let h = <$L>::splat(hc);
             let two = <$L>::splat(2.0);
-            h.fma(vsi, ld(x)).store(&mut xn[i..]);
-            h.fma(a, ld(v)).store(&mut vn[i..]);
-            two.fma(vsi, <$L>::load(&ax[i..])).store(&mut ax[i..]);
-            two.fma(a, <$L>::load(&av[i..])).store(&mut av[i..]);
+            h.fma(vsi, ld!(x)).store_skip(&mut xn[i..], skip);
+            h.fma(a, ld!(v)).store_skip(&mut vn[i..], skip);
+            two.fma(vsi, <$L>::load(&ax[i..]))
+                .store_skip(&mut ax[i..], skip);
+            two.fma(a, <$L>::load(&av[i..]))
+                .store_skip(&mut av[i..], skip);
             if E {
                 two.fma(f.mul(vsi), <$L>::load(&pw[i..]))
-                    .store(&mut pw[i..]);
+                    .store_skip(&mut pw[i..], skip);
                 two.fma(d.mul(vsi), <$L>::load(&pd[i..]))
-                    .store(&mut pd[i..]);
+                    .store_skip(&mut pd[i..], skip);
             }
         }};
     }
@@ -135,21 +145,27 @@ fn pass4<V: Lanes, M: Mu, const E: bool>(
     let (r, nm, xs, vs, ax, av) = (&r[..n], &nm[..n], &xs[..n], &vs[..n], &ax[..n], &av[..n]);
     let (x, v) = (&mut x[..n], &mut v[..n]);
     macro_rules! body {
-        ($L:ty, $i:expr, $nb:expr) => {{
-            let i = $i;
-            let ld = |s: &[f64]| <$L>::load(&s[i..]);
-            let (xsi, vsi) = (ld(xs), ld(vs));
-            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld(r), ld(nm), xsi, vsi, $nb);
+        ($L:ty, $i:expr, $nb:expr, $skip:expr) => {{
+            let (i, skip) = ($i, $skip);
+            macro_rules! ld {
+                ($a:expr) => {
+                    <$L>::load(&$a[i..])
+                };
+            }
+            let (xsi, vsi) = (ld!(xs), ld!(vs));
+            let (a, f, d) = node_accel::<$L, M>(law, co, omega, ld!(r), ld!(nm), xsi, vsi, $nb);
             let h = <$L>::splat(h6);
             let xi = <$L>::load(&x[i..]);
             let vi = <$L>::load(&v[i..]);
-            h.fma(ld(ax).add(vsi), xi).store(&mut x[i..]);
-            h.fma(ld(av).add(a), vi).store(&mut v[i..]);
+            h.fma(ld!(ax).add(vsi), xi).store_skip(&mut x[i..], skip);
+            h.fma(ld!(av).add(a), vi).store_skip(&mut v[i..], skip);
             if E {
                 let wfi = <$L>::load(&wf[i..]);
                 let wdi = <$L>::load(&wd[i..]);
-                h.fma(f.fma(vsi, ld(pw)), wfi).store(&mut wf[i..]);
-                h.fma(d.fma(vsi, ld(pd)), wdi).store(&mut wd[i..]);
+                h.fma(f.fma(vsi, ld!(pw)), wfi)
+                    .store_skip(&mut wf[i..], skip);
+                h.fma(d.fma(vsi, ld!(pd)), wdi)
+                    .store_skip(&mut wd[i..], skip);
             }
         }};
     }
