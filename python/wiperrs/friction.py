@@ -6,7 +6,7 @@ simulation applies is exactly the one you plot.
 
 from __future__ import annotations
 
-from dataclasses import astuple, dataclass
+from dataclasses import dataclass, fields
 from typing import ClassVar, overload
 
 import numpy as np
@@ -23,7 +23,9 @@ class _Law:
     _kind: ClassVar[str]
 
     def _params(self) -> FloatArray:
-        return np.array(astuple(self), dtype=np.float64)  # type: ignore[call-overload]
+        """The parameters in field order (the core's order)."""
+        return np.array([getattr(self, f.name) for f in fields(self)],  # type: ignore[arg-type]
+                        dtype=np.float64)
 
     @overload
     def mu(self, v: float) -> float: ...
