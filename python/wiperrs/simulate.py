@@ -441,8 +441,8 @@ def simulate(
     StabilityError
         ``dt`` beyond RK4's estimated stability limit.
     SimulationError
-        The state became non-finite (names the time and node), or dopri5's step size fell
-        to its minimum.
+        The state became non-finite (names the end time of the step and the lowest-index
+        node that is not finite), or dopri5's step size fell to its minimum.
     """
     lip = _lip(lip)
     law = _law(friction)

@@ -193,7 +193,8 @@ impl Recorder {
     }
 }
 
-/// The first non-finite entry of x or v, as an error at time `t`.
+/// The lowest-index node whose displacement (else velocity) is not finite, as an error at
+/// time `t` (the end of the step that produced it).
 pub(crate) fn non_finite_error(t: f64, x: &[f64], v: &[f64]) -> Error {
     for (quantity, arr) in [("x", x), ("v", v)] {
         if let Some(node) = arr.iter().position(|a| !a.is_finite()) {
