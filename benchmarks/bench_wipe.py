@@ -3,8 +3,8 @@ store with 1 kHz output and every reduction on, in a child process on one core; 
 time against the 60 s target, and its peak RSS against a run a tenth as long (memory must
 not grow with the duration; target <= 300 MB).
 
-Each run is a fresh ``python`` child (so its ``ru_maxrss`` is its own), with rayon, BLAS and
-OpenMP held to one thread. Quick mode runs 20 s and 5 s instead.
+Each run is a fresh ``python`` child whose own peak RSS (``VmHWM``) is read, with rayon, BLAS
+and OpenMP held to one thread. Quick mode runs 20 s and 5 s instead.
 """
 
 from __future__ import annotations
@@ -32,7 +32,11 @@ t0 = time.perf_counter()
 run = wiperrs.simulate_wipe(None, wiperrs.Surface.reference(), pattern, duration,
                             store=store, progress=False, dt=1e-4, sample_rate=1000.0)
 wall = time.perf_counter() - t0
-rss_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+# VmHWM is this process's own peak RSS; ru_maxrss would also count the parent's peak, which
+# Linux carries across fork and exec.
+status = Path("/proc/self/status")
+hwm = [line for line in status.read_text().splitlines() if line.startswith("VmHWM:")]
+rss_kb = float(hwm[0].split()[1]) if hwm else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 print(json.dumps({"wall": wall, "rss_mb": rss_kb / 1024.0, "samples": run.samples,
                   "strokes": len(run.strokes), "bytes": store.stat().st_size,
                   "nodes": int(run.record.size), "complete": run.complete}))
