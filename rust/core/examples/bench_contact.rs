@@ -30,39 +30,37 @@ fn main() -> Result<(), wiperrs_core::Error> {
         })
         .collect();
     let screen = vec![0.5; n];
-    let reps = 20000;
-    // Full path: assemble + gap + solve.
+    // Each figure is the best of several batches: the machine may be shared.
+    let best_us = |f: &mut dyn FnMut() -> Result<(), wiperrs_core::Error>| {
+        let (batches, reps) = (7, 3000);
+        let mut best = f64::INFINITY;
+        for _ in 0..batches {
+            let t = Instant::now();
+            for _ in 0..reps {
+                f()?;
+            }
+            best = best.min(t.elapsed().as_secs_f64() * 1e6 / reps as f64);
+        }
+        Ok::<f64, wiperrs_core::Error>(best)
+    };
     let mut out = ContactSolution::default();
-    let t = Instant::now();
-    for _ in 0..reps {
+    // Full path: assemble + gap + solve.
+    let solve_us = best_us(&mut || {
         let mut solver = ContactSolver::new(&blade, 0.5)?;
         let gap = initial_gap(blade.length, &pre, ScreenShape::Curvature(&screen), 0.325)?;
-        solver.solve_into(&gap, 15.0, &mut out)?;
-    }
-    println!(
-        "solve_us {:.3}",
-        t.elapsed().as_secs_f64() * 1e6 / reps as f64
-    );
+        solver.solve_into(&gap, 15.0, &mut out)
+    })?;
+    println!("solve_us {solve_us:.3}");
     // Re-used solver: gap + solve only.
     let mut solver = ContactSolver::new(&blade, 0.5)?;
-    let t = Instant::now();
-    for _ in 0..reps {
+    let resolve_us = best_us(&mut || {
         let gap = initial_gap(blade.length, &pre, ScreenShape::Curvature(&screen), 0.325)?;
-        solver.solve_into(&gap, 15.0, &mut out)?;
-    }
-    println!(
-        "resolve_us {:.3}",
-        t.elapsed().as_secs_f64() * 1e6 / reps as f64
-    );
+        solver.solve_into(&gap, 15.0, &mut out)
+    })?;
+    println!("resolve_us {resolve_us:.3}");
     let gap = initial_gap(blade.length, &pre, ScreenShape::Curvature(&screen), 0.325)?;
-    let t = Instant::now();
-    for _ in 0..reps {
-        solver.solve_into(&gap, 15.0, &mut out)?;
-    }
-    println!(
-        "newton_only_us {:.3}",
-        t.elapsed().as_secs_f64() * 1e6 / reps as f64
-    );
+    let newton_us = best_us(&mut || solver.solve_into(&gap, 15.0, &mut out))?;
+    println!("newton_only_us {newton_us:.3}");
     println!("iterations {}", out.iterations);
     // 1000 profiles, one thread.
     let screens: Vec<f64> = (0..1000)

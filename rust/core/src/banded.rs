@@ -57,6 +57,13 @@ impl SymBand3 {
         self.band[Self::at(i, i - j)] += v;
     }
 
+    /// Add `v` to `A[i][j]` for `j <= i <= j + 3` (the stored triangle: no reordering).
+    #[inline]
+    pub fn add_lower(&mut self, i: usize, j: usize, v: f64) {
+        debug_assert!(j <= i && i - j <= KD, "entry outside the stored band");
+        self.band[Self::at(i, i - j)] += v;
+    }
+
     /// Add `v` to the diagonal entry `A[i][i]`.
     pub fn add_diagonal(&mut self, i: usize, v: f64) {
         self.band[Self::at(i, 0)] += v;
@@ -98,8 +105,11 @@ impl SymBand3 {
             let c2 = band[r + 2] - c3 * band[(i - 2) * W + 1];
             let l2 = c2 * inv[i - 2];
             let c1 = band[r + 1] - c3 * band[(i - 1) * W + 2] - c2 * band[(i - 1) * W + 1];
+            // The pivot chain runs d[i-1] -> 1/d[i-1] -> d[i]: keep it to one product and
+            // one difference (c1 * c1 and the older terms are ready before 1/d[i-1]).
+            let rest = band[r] - c3 * l3 - c2 * l2;
+            let d = rest - (c1 * c1) * inv[i - 1];
             let l1 = c1 * inv[i - 1];
-            let d = band[r] - c3 * l3 - c2 * l2 - c1 * l1;
             if !(d > 0.0 && d.is_finite()) {
                 return Err(Error::NotPositiveDefinite {
                     pivot: i - PAD,

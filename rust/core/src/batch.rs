@@ -30,9 +30,6 @@ pub struct ContactBatch {
     pub iterations: Vec<usize>,
 }
 
-/// One solved profile: the solution and its initial gap.
-type Solved = (ContactSolution, Vec<f64>);
-
 /// Profiles per rayon task: large enough to amortise the solver set-up, small enough to
 /// balance two or more threads.
 const CHUNK: usize = 16;
@@ -62,28 +59,45 @@ pub fn solve_contact_many(
     }
     let m = screens.len() / n;
     let s_a = attachment * blade.length;
-    // Each task solves CHUNK consecutive profiles on its own copy of the assembled solver.
-    let solve_chunk = |c: usize| -> Result<Vec<Solved>> {
+    // Each task solves CHUNK consecutive profiles on its own copy of the assembled solver,
+    // into flat rows of its own; the rows are then laid end to end in profile order.
+    let solve_chunk = |c: usize| -> Result<ContactBatch> {
         let mut solver = template.clone();
-        (c * CHUNK..((c + 1) * CHUNK).min(m))
-            .map(|p| {
-                let row = &screens[p * n..(p + 1) * n];
-                let shape = match kind {
-                    ScreenKind::Curvature => ScreenShape::Curvature(row),
-                    ScreenKind::Heights => ScreenShape::Heights(row),
-                };
-                let wrap = |e: Error| Error::InProfile {
-                    index: p,
-                    source: Box::new(e),
-                };
-                let gap = initial_gap(blade.length, precurvature, shape, s_a).map_err(wrap)?;
-                let mut out = ContactSolution::default();
-                solver.solve_into(&gap, load, &mut out).map_err(wrap)?;
-                Ok((out, gap))
-            })
-            .collect()
+        let mut out = ContactSolution::default();
+        let profiles = c * CHUNK..((c + 1) * CHUNK).min(m);
+        let rows = profiles.len() * n;
+        let mut part = ContactBatch {
+            n_profiles: profiles.len(),
+            n_nodes: n,
+            force: Vec::with_capacity(rows),
+            pressure: Vec::with_capacity(rows),
+            deflection: Vec::with_capacity(rows),
+            initial_gap: Vec::with_capacity(rows),
+            in_contact: Vec::with_capacity(rows),
+            iterations: Vec::with_capacity(profiles.len()),
+        };
+        for p in profiles {
+            let row = &screens[p * n..(p + 1) * n];
+            let shape = match kind {
+                ScreenKind::Curvature => ScreenShape::Curvature(row),
+                ScreenKind::Heights => ScreenShape::Heights(row),
+            };
+            let wrap = |e: Error| Error::InProfile {
+                index: p,
+                source: Box::new(e),
+            };
+            let gap = initial_gap(blade.length, precurvature, shape, s_a).map_err(wrap)?;
+            solver.solve_into(&gap, load, &mut out).map_err(wrap)?;
+            part.force.extend_from_slice(&out.force);
+            part.pressure.extend_from_slice(&out.pressure);
+            part.deflection.extend_from_slice(&out.deflection);
+            part.in_contact.extend_from_slice(&out.in_contact);
+            part.initial_gap.extend_from_slice(&gap);
+            part.iterations.push(out.iterations);
+        }
+        Ok(part)
     };
-    let run = || -> Vec<Result<Vec<Solved>>> {
+    let run = || -> Vec<Result<ContactBatch>> {
         (0..m.div_ceil(CHUNK))
             .into_par_iter()
             .map(solve_chunk)
@@ -95,15 +109,14 @@ pub fn solve_contact_many(
         n_nodes: n,
         ..ContactBatch::default()
     };
-    for chunk in chunks {
-        for (out, gap) in chunk? {
-            batch.force.extend_from_slice(&out.force);
-            batch.pressure.extend_from_slice(&out.pressure);
-            batch.deflection.extend_from_slice(&out.deflection);
-            batch.in_contact.extend_from_slice(&out.in_contact);
-            batch.initial_gap.extend_from_slice(&gap);
-            batch.iterations.push(out.iterations);
-        }
+    for part in chunks {
+        let part = part?;
+        batch.force.extend_from_slice(&part.force);
+        batch.pressure.extend_from_slice(&part.pressure);
+        batch.deflection.extend_from_slice(&part.deflection);
+        batch.in_contact.extend_from_slice(&part.in_contact);
+        batch.initial_gap.extend_from_slice(&part.initial_gap);
+        batch.iterations.extend_from_slice(&part.iterations);
     }
     Ok(batch)
 }

@@ -163,11 +163,12 @@ impl ContactSolver {
             [-12.0, -6.0, 12.0, -6.0],
             [6.0, 2.0, -6.0, 4.0],
         ];
+        let inv_ds3 = 1.0 / (ds * ds * ds);
         for (e, &eie) in ei.iter().enumerate() {
-            let scale = eie / (ds * ds * ds);
+            let scale = eie * inv_ds3;
             for a in 0..4 {
                 for b in 0..=a {
-                    stiffness.add(2 * e + a, 2 * e + b, scale * KE[a][b]);
+                    stiffness.add_lower(2 * e + a, 2 * e + b, scale * KE[a][b]);
                 }
             }
         }
