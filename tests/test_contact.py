@@ -73,16 +73,15 @@ def test_force_and_moment_balance_are_exact() -> None:
     for load, att in [(10.0, 0.42), (15.0, 0.5), (20.0, 0.58), (12.3, 0.31)]:
         screen = Screen.varying(0.5 + 0.2 * np.sin(blade.s * rng.uniform(2, 9)))
         c = solve_contact(blade, screen, load, att)
-        assert c.force.sum() == pytest.approx(load, rel=1e-7)
-        assert (c.force * c.s).sum() == pytest.approx(load * att * blade.length, rel=1e-7)
+        assert c.force.sum() == pytest.approx(load, rel=1e-11)
+        assert (c.force * c.s).sum() == pytest.approx(load * att * blade.length, rel=1e-11)
         assert (c.force >= 0).all()
         np.testing.assert_array_equal(c.in_contact, c.force > 0)
 
 
 def test_symmetric_case_is_symmetric() -> None:
     c = solve_contact(Blade.reference(), Screen.arc(0.5), 15.0)
-    # Round-off floor: 1e-8 of the load.
-    np.testing.assert_allclose(c.force, c.force[::-1], rtol=0, atol=1e-8 * 15.0)
+    np.testing.assert_allclose(c.force, c.force[::-1], rtol=0, atol=1e-12 * 15.0)
 
 
 def test_heights_and_curvature_describe_the_same_screen() -> None:
@@ -150,6 +149,6 @@ def test_random_bumpy_screens_satisfy_complementarity_and_balance() -> None:
         np.testing.assert_array_equal(c.in_contact, d > 0)
         kf_ds = blade.foundation_stiffness * blade.ds * np.r_[0.5, np.ones(blade.n_nodes - 2), 0.5]
         np.testing.assert_allclose(c.force, kf_ds * np.maximum(d, 0.0), rtol=1e-12, atol=0)
-        assert c.force.sum() == pytest.approx(load, rel=1e-7)
-        assert (c.force * s).sum() == pytest.approx(load * att * blade.length, rel=1e-7)
+        assert c.force.sum() == pytest.approx(load, rel=1e-11)
+        assert (c.force * s).sum() == pytest.approx(load * att * blade.length, rel=1e-11)
         assert (c.initial_gap >= 0).all() and c.initial_gap.min() == 0.0

@@ -95,59 +95,108 @@ impl SymBand3 {
     /// In-place factorisation `A = L D L^T`. Fails with the pivot's index and value if the
     /// matrix is not positive definite.
     pub fn factor(&mut self) -> Result<()> {
-        let band = &mut self.band;
-        let inv = &mut self.inv_diag;
-        for i in PAD..self.n + PAD {
-            let r = i * W;
-            // c_j = L[i][j] D[j] for j = i-3, i-2, i-1 (the padding rows give zeros).
-            let c3 = band[r + 3];
-            let l3 = c3 * inv[i - 3];
-            let c2 = band[r + 2] - c3 * band[(i - 2) * W + 1];
-            let l2 = c2 * inv[i - 2];
-            let c1 = band[r + 1] - c3 * band[(i - 1) * W + 2] - c2 * band[(i - 1) * W + 1];
-            // The pivot chain runs d[i-1] -> 1/d[i-1] -> d[i]: keep it to one product and
-            // one difference (c1 * c1 and the older terms are ready before 1/d[i-1]).
-            let rest = band[r] - c3 * l3 - c2 * l2;
-            let d = rest - (c1 * c1) * inv[i - 1];
-            let l1 = c1 * inv[i - 1];
-            if !(d > 0.0 && d.is_finite()) {
-                return Err(Error::NotPositiveDefinite {
-                    pivot: i - PAD,
-                    value: d,
-                });
-            }
-            band[r] = d;
-            band[r + 1] = l1;
-            band[r + 2] = l2;
-            band[r + 3] = l3;
-            inv[i] = 1.0 / d;
+        #[cfg(target_arch = "x86_64")]
+        if has_fma() {
+            // SAFETY: the CPU reports FMA, the only feature the wrapper enables.
+            return unsafe { factor_fma(self.n, &mut self.band, &mut self.inv_diag) };
         }
-        Ok(())
+        factor_body(self.n, &mut self.band, &mut self.inv_diag)
     }
 
     /// Solve `L D L^T x = b` in place (`b` becomes `x`), after [`SymBand3::factor`].
     pub fn solve_factored(&self, b: &mut [f64]) {
-        let n = self.n;
-        let band = &self.band;
-        // Forward: L y = b, keeping y[i-1], y[i-2], y[i-3] in registers.
-        let (mut y1, mut y2, mut y3) = (0.0, 0.0, 0.0);
-        for (i, bi) in b.iter_mut().enumerate().take(n) {
-            let r = (i + PAD) * W;
-            let y = *bi - band[r + 3] * y3 - band[r + 2] * y2 - band[r + 1] * y1;
-            *bi = y;
-            (y3, y2, y1) = (y2, y1, y);
+        #[cfg(target_arch = "x86_64")]
+        if has_fma() {
+            // SAFETY: the CPU reports FMA, the only feature the wrapper enables.
+            unsafe { solve_fma(self.n, &self.band, &self.inv_diag, b) };
+            return;
         }
-        // Diagonal, then backward: L^T x = y with x[i+1..=i+3] in registers.
-        let (mut x1, mut x2, mut x3) = (0.0, 0.0, 0.0);
-        for i in (0..n).rev() {
-            let k = i + PAD;
-            let x = b[i] * self.inv_diag[k]
-                - band[(k + 3) * W + 3] * x3
-                - band[(k + 2) * W + 2] * x2
-                - band[(k + 1) * W + 1] * x1;
-            b[i] = x;
-            (x3, x2, x1) = (x2, x1, x);
+        solve_body(self.n, &self.band, &self.inv_diag, b);
+    }
+}
+
+// The factorisation and the solves are chains of dependent rows, so their speed is the
+// latency of each row's last operation. Written with explicit fused multiply-adds, that is one
+// FMA per row; the same expressions run on every CPU (without hardware FMA, `mul_add` is a
+// correctly rounded library call), so every path gives the same bits.
+
+/// Whether this x86-64 CPU has FMA (checked once).
+#[cfg(target_arch = "x86_64")]
+fn has_fma() -> bool {
+    use std::sync::OnceLock;
+    static FMA: OnceLock<bool> = OnceLock::new();
+    *FMA.get_or_init(|| std::arch::is_x86_feature_detected!("fma"))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn factor_fma(n: usize, band: &mut [f64], inv: &mut [f64]) -> Result<()> {
+    factor_body(n, band, inv)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn solve_fma(n: usize, band: &[f64], inv: &[f64], b: &mut [f64]) {
+    solve_body(n, band, inv, b)
+}
+
+#[inline(always)]
+fn factor_body(n: usize, band: &mut [f64], inv: &mut [f64]) -> Result<()> {
+    for i in PAD..n + PAD {
+        let r = i * W;
+        // c_j = L[i][j] D[j] for j = i-3, i-2, i-1 (the padding rows give zeros).
+        let c3 = band[r + 3];
+        let l3 = c3 * inv[i - 3];
+        let c2 = (-c3).mul_add(band[(i - 2) * W + 1], band[r + 2]);
+        let l2 = c2 * inv[i - 2];
+        let c1 = (-c2).mul_add(
+            band[(i - 1) * W + 1],
+            (-c3).mul_add(band[(i - 1) * W + 2], band[r + 1]),
+        );
+        // The pivot chain runs d[i-1] -> 1/d[i-1] -> d[i]: keep it to one FMA (c1 * c1 and
+        // the older terms are ready before 1/d[i-1]).
+        let rest = (-c2).mul_add(l2, (-c3).mul_add(l3, band[r]));
+        let d = (-(c1 * c1)).mul_add(inv[i - 1], rest);
+        let l1 = c1 * inv[i - 1];
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(Error::NotPositiveDefinite {
+                pivot: i - PAD,
+                value: d,
+            });
         }
+        band[r] = d;
+        band[r + 1] = l1;
+        band[r + 2] = l2;
+        band[r + 3] = l3;
+        inv[i] = 1.0 / d;
+    }
+    Ok(())
+}
+
+#[inline(always)]
+fn solve_body(n: usize, band: &[f64], inv: &[f64], b: &mut [f64]) {
+    // Forward: L y = b, keeping y[i-1], y[i-2], y[i-3] in registers.
+    let (mut y1, mut y2, mut y3) = (0.0f64, 0.0f64, 0.0f64);
+    for (i, bi) in b.iter_mut().enumerate().take(n) {
+        let r = (i + PAD) * W;
+        let y = (-band[r + 1]).mul_add(
+            y1,
+            (-band[r + 2]).mul_add(y2, (-band[r + 3]).mul_add(y3, *bi)),
+        );
+        *bi = y;
+        (y3, y2, y1) = (y2, y1, y);
+    }
+    // Diagonal, then backward: L^T x = y with x[i+1..=i+3] in registers.
+    let (mut x1, mut x2, mut x3) = (0.0f64, 0.0f64, 0.0f64);
+    for i in (0..n).rev() {
+        let k = i + PAD;
+        let x = (-band[(k + 1) * W + 1]).mul_add(
+            x1,
+            (-band[(k + 2) * W + 2])
+                .mul_add(x2, (-band[(k + 3) * W + 3]).mul_add(x3, b[i] * inv[k])),
+        );
+        b[i] = x;
+        (x3, x2, x1) = (x2, x1, x);
     }
 }
 

@@ -30,6 +30,17 @@ pub struct ContactBatch {
     pub iterations: Vec<usize>,
 }
 
+/// One task's rows of the batch output.
+struct Rows<'a> {
+    first: usize,
+    force: &'a mut [f64],
+    pressure: &'a mut [f64],
+    deflection: &'a mut [f64],
+    gap: &'a mut [f64],
+    contact: &'a mut [bool],
+    iterations: &'a mut [usize],
+}
+
 /// Profiles per rayon task: large enough to amortise the solver set-up, small enough to
 /// balance two or more threads.
 const CHUNK: usize = 16;
@@ -59,24 +70,49 @@ pub fn solve_contact_many(
     }
     let m = screens.len() / n;
     let s_a = attachment * blade.length;
+    let mut batch = ContactBatch {
+        n_profiles: m,
+        n_nodes: n,
+        force: vec![0.0; m * n],
+        pressure: vec![0.0; m * n],
+        deflection: vec![0.0; m * n],
+        initial_gap: vec![0.0; m * n],
+        in_contact: vec![false; m * n],
+        iterations: vec![0; m],
+    };
     // Each task solves CHUNK consecutive profiles on its own copy of the assembled solver,
-    // into flat rows of its own; the rows are then laid end to end in profile order.
-    let solve_chunk = |c: usize| -> Result<ContactBatch> {
+    // writing straight into its rows of the output.
+    let rows = CHUNK * n;
+    let mut parts: Vec<Rows<'_>> = Vec::with_capacity(m.div_ceil(CHUNK));
+    let mut force = batch.force.chunks_mut(rows);
+    let mut pressure = batch.pressure.chunks_mut(rows);
+    let mut deflection = batch.deflection.chunks_mut(rows);
+    let mut gap = batch.initial_gap.chunks_mut(rows);
+    let mut contact = batch.in_contact.chunks_mut(rows);
+    for (first, iterations) in batch.iterations.chunks_mut(CHUNK).enumerate() {
+        if let (Some(f), Some(p), Some(d), Some(g), Some(c)) = (
+            force.next(),
+            pressure.next(),
+            deflection.next(),
+            gap.next(),
+            contact.next(),
+        ) {
+            parts.push(Rows {
+                first: first * CHUNK,
+                force: f,
+                pressure: p,
+                deflection: d,
+                gap: g,
+                contact: c,
+                iterations,
+            });
+        }
+    }
+    let solve_chunk = |part: Rows<'_>| -> Result<()> {
         let mut solver = template.clone();
         let mut out = ContactSolution::default();
-        let profiles = c * CHUNK..((c + 1) * CHUNK).min(m);
-        let rows = profiles.len() * n;
-        let mut part = ContactBatch {
-            n_profiles: profiles.len(),
-            n_nodes: n,
-            force: Vec::with_capacity(rows),
-            pressure: Vec::with_capacity(rows),
-            deflection: Vec::with_capacity(rows),
-            initial_gap: Vec::with_capacity(rows),
-            in_contact: Vec::with_capacity(rows),
-            iterations: Vec::with_capacity(profiles.len()),
-        };
-        for p in profiles {
+        for j in 0..part.iterations.len() {
+            let p = part.first + j;
             let row = &screens[p * n..(p + 1) * n];
             let shape = match kind {
                 ScreenKind::Curvature => ScreenShape::Curvature(row),
@@ -86,37 +122,21 @@ pub fn solve_contact_many(
                 index: p,
                 source: Box::new(e),
             };
-            let gap = initial_gap(blade.length, precurvature, shape, s_a).map_err(wrap)?;
-            solver.solve_into(&gap, load, &mut out).map_err(wrap)?;
-            part.force.extend_from_slice(&out.force);
-            part.pressure.extend_from_slice(&out.pressure);
-            part.deflection.extend_from_slice(&out.deflection);
-            part.in_contact.extend_from_slice(&out.in_contact);
-            part.initial_gap.extend_from_slice(&gap);
-            part.iterations.push(out.iterations);
+            let g = initial_gap(blade.length, precurvature, shape, s_a).map_err(wrap)?;
+            solver.solve_into(&g, load, &mut out).map_err(wrap)?;
+            let r = j * n..(j + 1) * n;
+            part.force[r.clone()].copy_from_slice(&out.force);
+            part.pressure[r.clone()].copy_from_slice(&out.pressure);
+            part.deflection[r.clone()].copy_from_slice(&out.deflection);
+            part.contact[r.clone()].copy_from_slice(&out.in_contact);
+            part.gap[r].copy_from_slice(&g);
+            part.iterations[j] = out.iterations;
         }
-        Ok(part)
+        Ok(())
     };
-    let run = || -> Vec<Result<ContactBatch>> {
-        (0..m.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(solve_chunk)
-            .collect()
-    };
-    let chunks = with_threads(threads, run)?;
-    let mut batch = ContactBatch {
-        n_profiles: m,
-        n_nodes: n,
-        ..ContactBatch::default()
-    };
-    for part in chunks {
-        let part = part?;
-        batch.force.extend_from_slice(&part.force);
-        batch.pressure.extend_from_slice(&part.pressure);
-        batch.deflection.extend_from_slice(&part.deflection);
-        batch.in_contact.extend_from_slice(&part.in_contact);
-        batch.initial_gap.extend_from_slice(&part.initial_gap);
-        batch.iterations.extend_from_slice(&part.iterations);
-    }
+    let results: Vec<Result<()>> =
+        with_threads(threads, || parts.into_par_iter().map(solve_chunk).collect())?;
+    // The first failing profile, in profile order.
+    results.into_iter().collect::<Result<()>>()?;
     Ok(batch)
 }

@@ -10,6 +10,19 @@ use crate::banded::SymBand3;
 use crate::error::{check_finite_slice, check_non_negative, check_positive, Error, Result};
 use crate::profile::{initial_gap, ScreenShape};
 
+/// Relative width of the contact boundary within which round-off decides the state.
+pub const BOUNDARY_TOLERANCE: f64 = 1e-11;
+
+/// Spring (relative to a lip node's) given to lifted nodes while fewer than two carry load, so
+/// that the Newton step stays defined; such a step is never taken as the answer.
+const REGULARISATION: f64 = 1e-9;
+
+/// Iterative refinement stops after a correction below this fraction of the solution: each
+/// step shrinks the error by about cond * eps, so what is left after such a step is far below
+/// round-off of the forces.
+const REFINED: f64 = 1e-6;
+const MAX_REFINEMENTS: usize = 4;
+
 /// Iterations allowed to the active-set loop before it is reported as not converged.
 pub const MAX_ITERATIONS: usize = 100;
 
@@ -134,6 +147,10 @@ pub struct ContactSolver {
     /// `K + D` with every node active, factored once: the first Newton step of every solve,
     /// and the only one whenever the whole lip touches.
     full_contact: SymBand3,
+    /// Whether the last Newton step used `full_contact` (else `hessian`).
+    last_full: bool,
+    /// EI / ds^3 per element, for the residual in element (strain) form.
+    element_scale: Vec<f64>,
     /// Unit-load vector of the point load at s_a (Hermite shape functions).
     load_shape: Vec<f64>,
     foundation_stiffness: f64,
@@ -142,7 +159,6 @@ pub struct ContactSolver {
     step: Vec<f64>,
     work: Vec<f64>,
     active: Vec<bool>,
-    next_active: Vec<bool>,
 }
 
 impl ContactSolver {
@@ -188,13 +204,16 @@ impl ContactSolver {
             full_contact.add_diagonal(2 * i, k);
         }
         full_contact.factor()?;
+        let element_scale = ei.iter().map(|&e| e * inv_ds3).collect();
         Ok(Self {
             n,
             length: blade.length,
+            last_full: true,
+            element_scale,
             s_a,
             node_stiffness,
             full_contact,
-            hessian: stiffness.clone(),
+            hessian: SymBand3::zeros(ndof),
             stiffness,
             load_shape,
             foundation_stiffness: blade.foundation_stiffness,
@@ -203,7 +222,6 @@ impl ContactSolver {
             step: vec![0.0; ndof],
             work: vec![0.0; ndof],
             active: vec![true; n],
-            next_active: vec![false; n],
         })
     }
 
@@ -240,8 +258,10 @@ impl ContactSolver {
                 self.trial[2 * i] -= self.node_stiffness[i] * gap[i];
             }
         }
-        if n_active == self.n {
+        self.last_full = n_active == self.n;
+        if self.last_full {
             self.full_contact.solve_factored(&mut self.trial);
+            self.refine_all(gap, load, true);
             return Ok(true);
         }
         self.hessian.copy_from(&self.stiffness);
@@ -250,25 +270,30 @@ impl ContactSolver {
                 self.hessian.add_diagonal(2 * i, self.node_stiffness[i]);
             } else if !exact {
                 self.hessian
-                    .add_diagonal(2 * i, 1e-9 * self.node_stiffness[i]);
+                    .add_diagonal(2 * i, REGULARISATION * self.node_stiffness[i]);
             }
         }
         self.hessian.factor()?;
         self.hessian.solve_factored(&mut self.trial);
+        self.refine_all(gap, load, exact);
         Ok(exact)
     }
 
-    /// Active set at `u` into `next_active`; returns how many nodes changed state.
-    fn classify(&mut self, gap: &[f64]) -> usize {
-        let mut changed = 0;
-        for i in 0..self.n {
-            let on = -self.trial[2 * i] - gap[i] > 0.0;
-            if on != self.active[i] {
-                changed += 1;
-            }
-            self.next_active[i] = on;
-        }
-        changed
+    /// How many nodes the Newton point `trial` puts on the other side of contact from the
+    /// active set it was solved with. A node within round-off of the boundary
+    /// (`|d| <= BOUNDARY_TOLERANCE * scale`) counts as agreeing either way: its force is then
+    /// zero to round-off in both states, and counting it would let round-off flip it forever.
+    fn classify(&self, gap: &[f64]) -> usize {
+        let scale = (0..self.n)
+            .map(|i| self.trial[2 * i].abs().max(gap[i].abs()))
+            .fold(0.0, f64::max);
+        let tol = BOUNDARY_TOLERANCE * scale;
+        (0..self.n)
+            .filter(|&i| {
+                let d = -self.trial[2 * i] - gap[i];
+                (d > 0.0) != self.active[i] && d.abs() > tol
+            })
+            .count()
     }
 
     /// Solve for the contact of a blade with initial gap `gap` (m per node, from
@@ -315,39 +340,105 @@ impl ContactSolver {
         })
     }
 
+    /// Refine `trial` until a step changes it by less than `REFINED` of its size (at most
+    /// `MAX_REFINEMENTS` steps: one is enough at a few hundred nodes; finer grids are worse
+    /// conditioned, as n^4, and take more).
+    fn refine_all(&mut self, gap: &[f64], load: f64, exact: bool) {
+        for _ in 0..MAX_REFINEMENTS {
+            if self.refine(gap, load, exact) {
+                break;
+            }
+        }
+    }
+
+    /// One step of iterative refinement of the Newton point `trial`; true once the
+    /// correction is below `REFINED` of the solution's size. The bending stiffness
+    /// (EI/ds^3, up to ~1e10 N/m over the connector) dwarfs the lip springs (~10 N/m), so the
+    /// factorisation leaves a residual of ~1e-7 of the load, growing as n^3. Computed in
+    /// element form, from each element's small strains `w1 - w0 - (phi0 + phi1)/2` and
+    /// `phi1 - phi0` instead of differences of large nodal forces, the residual is accurate,
+    /// and one correction brings force and moment balance to round-off.
+    fn refine(&mut self, gap: &[f64], load: f64, exact: bool) -> bool {
+        let (u, r) = (&self.trial, &mut self.work);
+        for k in 0..r.len() {
+            r[k] = -load * self.load_shape[k];
+        }
+        for (e, &ke) in self.element_scale.iter().enumerate() {
+            let (w0, p0, w1, p1) = (u[2 * e], u[2 * e + 1], u[2 * e + 2], u[2 * e + 3]);
+            let a = (w1 - w0) - 0.5 * (p0 + p1);
+            let b = p1 - p0;
+            // r -= K_e u_e, with K_e u_e = ke [-12a, -6a - b, 12a, -6a + b].
+            r[2 * e] += 12.0 * ke * a;
+            r[2 * e + 1] += ke * (6.0 * a + b);
+            r[2 * e + 2] -= 12.0 * ke * a;
+            r[2 * e + 3] += ke * (6.0 * a - b);
+        }
+        for i in 0..self.n {
+            if self.active[i] {
+                r[2 * i] += self.node_stiffness[i] * (-u[2 * i] - gap[i]);
+            } else if !exact {
+                r[2 * i] -= REGULARISATION * self.node_stiffness[i] * u[2 * i];
+            }
+        }
+        let factor = if self.last_full {
+            &self.full_contact
+        } else {
+            &self.hessian
+        };
+        factor.solve_factored(r);
+        let mut size = 0.0f64;
+        let mut change = 0.0f64;
+        for (uk, dk) in self.trial.iter_mut().zip(r.iter()) {
+            *uk += dk;
+            size = size.max(uk.abs());
+            change = change.max(dk.abs());
+        }
+        change <= REFINED * size
+    }
+
     /// Move `u` towards the Newton point `trial` by backtracking on the convex energy. The
     /// Newton direction is a descent direction, so some step lowers the energy; the full step
-    /// is taken whenever it does.
+    /// is taken whenever it does, and also when no step does to round-off (the iterate is then
+    /// already at the minimum within what the energy can resolve).
     fn line_search(&mut self, gap: &[f64], load: f64) {
-        let j0 = energy(
-            &self.stiffness,
-            &mut self.work,
-            &self.u,
-            gap,
-            &self.node_stiffness,
-            &self.load_shape,
-            load,
-        );
+        let j0 = self.energy(&self.u, gap, load);
         let mut t = 1.0;
-        for _ in 0..60 {
+        let mut accepted = false;
+        for _ in 0..40 {
             for k in 0..self.u.len() {
                 self.step[k] = self.u[k] + t * (self.trial[k] - self.u[k]);
             }
-            let j = energy(
-                &self.stiffness,
-                &mut self.work,
-                &self.step,
-                gap,
-                &self.node_stiffness,
-                &self.load_shape,
-                load,
-            );
-            if j <= j0 {
+            if self.energy(&self.step, gap, load) <= j0 {
+                accepted = true;
                 break;
             }
             t *= 0.5;
         }
-        std::mem::swap(&mut self.u, &mut self.step);
+        if accepted {
+            std::mem::swap(&mut self.u, &mut self.step);
+        } else {
+            self.u.copy_from_slice(&self.trial);
+        }
+    }
+
+    /// Total energy at `u`: bending (in element strain form, see [`Self::refine`]) +
+    /// foundation (compression only) + load potential.
+    fn energy(&self, u: &[f64], gap: &[f64], load: f64) -> f64 {
+        let mut j = 0.0;
+        for (e, &ke) in self.element_scale.iter().enumerate() {
+            let (w0, p0, w1, p1) = (u[2 * e], u[2 * e + 1], u[2 * e + 2], u[2 * e + 3]);
+            let a = (w1 - w0) - 0.5 * (p0 + p1);
+            let b = p1 - p0;
+            j += 0.5 * ke * (12.0 * a * a + b * b);
+        }
+        for (k, &uk) in u.iter().enumerate() {
+            j += load * self.load_shape[k] * uk;
+        }
+        for (i, &ki) in self.node_stiffness.iter().enumerate() {
+            let d = (-u[2 * i] - gap[i]).max(0.0);
+            j += 0.5 * ki * d * d;
+        }
+        j
     }
 
     fn write_solution(&self, gap: &[f64], iterations: usize, out: &mut ContactSolution) {
@@ -366,28 +457,6 @@ impl ContactSolver {
         }
         out.iterations = iterations;
     }
-}
-
-/// Total energy at `u`: bending + foundation (compression only) + load potential.
-fn energy(
-    stiffness: &SymBand3,
-    work: &mut [f64],
-    u: &[f64],
-    gap: &[f64],
-    node_stiffness: &[f64],
-    load_shape: &[f64],
-    load: f64,
-) -> f64 {
-    stiffness.mul_vec(u, work);
-    let mut j = 0.0;
-    for k in 0..u.len() {
-        j += 0.5 * u[k] * work[k] + load * load_shape[k] * u[k];
-    }
-    for (i, &ki) in node_stiffness.iter().enumerate() {
-        let d = (-u[2 * i] - gap[i]).max(0.0);
-        j += 0.5 * ki * d * d;
-    }
-    j
 }
 
 /// One contact solve from the blade's pre-curvature and the screen (convenience wrapper).

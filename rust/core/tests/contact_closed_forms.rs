@@ -236,7 +236,7 @@ fn symmetric_blade_gives_a_symmetric_distribution() {
     solver.solve_into(&gap, 12.0, &mut out).unwrap();
     for i in 0..n {
         let (a, b) = (out.force[i], out.force[n - 1 - i]);
-        assert!((a - b).abs() < 1e-9 * 12.0, "node {i}: {a} vs {b}");
+        assert!((a - b).abs() < 1e-12 * 12.0, "node {i}: {a} vs {b}");
     }
 }
 
