@@ -52,11 +52,12 @@ def run(quick: bool = False) -> list[Row]:
     err = float(np.abs(scipy_solve(ref.initial_gap) - ref.force).max())
     rust = _rust_timings()
     rows = [
-        Row(sec, case, "wiperrs (Python call)", t_py * 1e6, "us", "1.00 (baseline)",
-            "target <= 20 us"),
-        Row(sec, case, "wiperrs core (Rust)", rust["solve_us"], "us",
-            f"{t_py * 1e6 / rust['solve_us']:.2f}x faster than the Python call",
-            f"re-used solver: {rust['resolve_us']:.2f} us"),
+        Row(sec, case, "wiperrs (Python call, solver kept on the blade)", t_py * 1e6, "us",
+            "1.00 (baseline)", "target <= 20 us"),
+        Row(sec, case, "wiperrs core (Rust), assembled afresh", rust["solve_us"], "us",
+            f"{rust['solve_us'] / (t_py * 1e6):.2f}x the Python call", "target <= 20 us"),
+        Row(sec, case, "wiperrs core (Rust), re-used solver", rust["resolve_us"], "us",
+            f"{rust['resolve_us'] / (t_py * 1e6):.2f}x the Python call", ""),
         Row(sec, case, "SciPy solveh_banded, same loop", t_sp * 1e6, "us",
             f"{t_sp / t_py:.1f}x slower than wiperrs", f"max |dN| = {err:.1e} N"),
     ]
@@ -74,7 +75,7 @@ def run(quick: bool = False) -> list[Row]:
     rows += [
         Row(sec, case, "wiperrs, 1 thread", t1 * 1e3, "ms", "1.00 (baseline)", "target <= 20 ms"),
         Row(sec, case, "wiperrs core (Rust), 1 thread", rust["batch1000_1thread_ms"], "ms",
-            f"{t1 * 1e3 / rust['batch1000_1thread_ms']:.2f}x faster than from Python", ""),
+            f"{rust['batch1000_1thread_ms'] / (t1 * 1e3):.2f}x the Python call", ""),
         Row(sec, case, "wiperrs, 2 threads", t2 * 1e3, "ms", f"{t1 / t2:.2f}x speed-up", ""),
         Row(sec, case, "SciPy, same loop (100 timed, x10)", t_sp_many * 1e3, "ms",
             f"{t_sp_many / t1:.1f}x slower than wiperrs", ""),

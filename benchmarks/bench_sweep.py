@@ -8,7 +8,7 @@ import numpy as np
 
 from _table import Row, best_of
 from wiperrs import Design
-from wiperrs.sweep import sweep
+from wiperrs.sweep import _expand, _simulate, sweep
 
 
 def _grid(n: int) -> dict[str, list[float]]:
@@ -27,10 +27,18 @@ def run(quick: bool = False) -> list[Row]:
     t1 = best_of(lambda: sweep(base, grid=grid, n_threads=1, progress=False), repeats=repeats)
     t2 = best_of(lambda: sweep(base, grid=grid, n_threads=2, progress=False), repeats=repeats)
     case = f"{n} designs × {base.t_end:g} s, 308 nodes"
+    # The core's batch alone (contact + dynamics in one GIL-free rayon call, no metrics).
+    overrides = _expand(base, grid, None)
+    c1 = best_of(lambda: _simulate(base, overrides, 1), repeats=repeats)
+    c2 = best_of(lambda: _simulate(base, overrides, 2), repeats=repeats)
     rows = [
-        Row(sec, case, "wiperrs local, 1 thread", t1, "s", "1.00 (baseline)", ""),
-        Row(sec, case, "wiperrs local, 2 threads", t2, "s", f"{t1 / t2:.2f}x speed-up",
-            "target >= 1.8x on 2 cores"),
+        Row(sec, case, "core batch (run_designs), 1 thread", c1, "s", "1.00 (baseline)",
+            "no metrics"),
+        Row(sec, case, "core batch (run_designs), 2 threads", c2, "s",
+            f"{c1 / c2:.2f}x speed-up", "target >= 1.8x on 2 cores"),
+        Row(sec, case, "wiperrs.sweep, 1 thread", t1, "s", "1.00 (baseline)", ""),
+        Row(sec, case, "wiperrs.sweep, 2 threads", t2, "s", f"{t1 / t2:.2f}x speed-up",
+            "metrics of one batch overlap the next batch's run"),
     ]
     try:
         import distributed

@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -148,14 +148,14 @@ def _columns(designs: Sequence[Design]) -> dict[str, Any]:
     }
 
 
-def run_batch(base: Design, overrides: Sequence[Mapping[str, Any]],
-              metrics: Sequence[str] = METRICS, n_threads: int | None = None
-              ) -> list[dict[str, Any]]:
-    """Run a batch of designs (overrides of ``base``) in the Rust core, in one GIL-free call
-    per node count, and return one row per design (parameters, metrics, ``error``).
+#: A batch simulated but not yet summarised: rows so far, and per design its index, the
+#: design and the core's result ``(error, force, t, x)``.
+_Simulated = tuple[list[dict[str, Any]], list[tuple[int, Design, Any]]]
 
-    This is the unit of work of :func:`sweep`, and what an executor's task runs.
-    """
+
+def _simulate(base: Design, overrides: Sequence[Mapping[str, Any]],
+              n_threads: int | None) -> _Simulated:
+    """Build the designs and run them in the Rust core, one GIL-free call per node count."""
     rows: list[dict[str, Any]] = [dict(o) for o in overrides]
     built: list[tuple[int, Design]] = []
     for i, o in enumerate(overrides):
@@ -166,22 +166,40 @@ def run_batch(base: Design, overrides: Sequence[Mapping[str, Any]],
     by_nodes: dict[int, list[tuple[int, Design]]] = {}
     for i, d in built:
         by_nodes.setdefault(d.blade.n_nodes, []).append((i, d))
+    ran: list[tuple[int, Design, Any]] = []
     for group in by_nodes.values():
         designs = [d for _, d in group]
         results = _core.run_designs(**_columns(designs), record=_record(designs[0]),
                                     n_threads=n_threads)
-        for (i, d), (err, force, t, x) in zip(group, results, strict=True):
-            if err is not None:
-                rows[i]["error"] = f"{err[0]}: {err[1]}"
-                continue
-            assert force is not None and t is not None and x is not None
-            try:
-                rows[i].update(_metrics(d, force, t, x, metrics))
-            except InputError as exc:
-                rows[i]["error"] = f"{type(exc).__name__}: {exc}"
+        ran += [(i, d, r) for (i, d), r in zip(group, results, strict=True)]
+    return rows, ran
+
+
+def _summarise(simulated: _Simulated, metrics: Sequence[str]) -> list[dict[str, Any]]:
+    """The rows of a simulated batch: metrics, or the error of each design."""
+    rows, ran = simulated
+    for i, d, (err, force, t, x) in ran:
+        if err is not None:
+            rows[i]["error"] = f"{err[0]}: {err[1]}"
+            continue
+        try:
+            rows[i].update(_metrics(d, force, t, x, metrics))
+        except InputError as exc:
+            rows[i]["error"] = f"{type(exc).__name__}: {exc}"
     for row in rows:
         row.setdefault("error", "")
     return rows
+
+
+def run_batch(base: Design, overrides: Sequence[Mapping[str, Any]],
+              metrics: Sequence[str] = METRICS, n_threads: int | None = None
+              ) -> list[dict[str, Any]]:
+    """Run a batch of designs (overrides of ``base``) in the Rust core, in one GIL-free call
+    per node count, and return one row per design (parameters, metrics, ``error``).
+
+    This is the unit of work of :func:`sweep`, and what an executor's task runs.
+    """
+    return _summarise(_simulate(base, overrides, n_threads), metrics)
 
 
 def _task_size(base: Design, n_designs: int, n_workers: int) -> int:
@@ -259,12 +277,18 @@ def sweep(
     rows: list[dict[str, Any]] = []
     with tqdm(total=len(overrides), desc="sweep", unit="design", disable=not progress) as bar:
         if executor is None:
-            # A few batches so the bar moves; each batch is one GIL-free parallel call.
+            # A few batches so the bar moves; each batch is one GIL-free parallel call. The
+            # next batch runs in the core while this thread computes the metrics of the last.
             step = max(16, math.ceil(len(overrides) / 20))
-            for k in range(0, len(overrides), step):
-                chunk = overrides[k:k + step]
-                rows += run_batch(base, chunk, metrics, n_threads)
-                bar.update(len(chunk))
+            chunks = [overrides[k:k + step] for k in range(0, len(overrides), step)]
+            with ThreadPoolExecutor(1) as runner:
+                pending = runner.submit(_simulate, base, chunks[0], n_threads)
+                for k, chunk in enumerate(chunks):
+                    simulated = pending.result()
+                    if k + 1 < len(chunks):
+                        pending = runner.submit(_simulate, base, chunks[k + 1], n_threads)
+                    rows += _summarise(simulated, metrics)
+                    bar.update(len(chunk))
         else:
             size = _task_size(base, len(overrides), _executor_workers(executor))
             chunks = [overrides[k:k + size] for k in range(0, len(overrides), size)]
