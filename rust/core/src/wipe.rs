@@ -16,9 +16,11 @@ use std::f64::consts::PI;
 use crate::chain::{Chain, LipParams};
 use crate::error::{check_finite_slice, check_positive, Error, Result};
 use crate::friction::{with_kernel, FrictionLaw, Mu};
-use crate::integrate::non_finite_error;
 use crate::integrate::rk4::{step, Buffers};
 use crate::integrate::schedule::check_times;
+use crate::integrate::{
+    chain_on_radius, check_rk4_step, non_finite_error, record_nodes, steps_per_sample,
+};
 use crate::isa::Isa;
 use crate::stability::{rk4_limit, StabilityLimit};
 
@@ -276,61 +278,21 @@ pub struct WipeIntegrator {
 impl WipeIntegrator {
     /// Validate everything, including the RK4 stability estimate at the largest force.
     pub fn new(problem: WipeProblem, options: &WipeOptions) -> Result<WipeIntegrator> {
+        let chain = chain_on_radius(&problem.lip, &problem.radius, problem.node_length)?;
         let n = problem.radius.len();
-        if n == 0 {
-            return Err(Error::LengthMismatch {
-                name: "radius",
-                got: 0,
-                expected: 1,
-            });
-        }
-        let chain = Chain::new(&problem.lip, n, problem.node_length)?;
-        check_finite_slice("radius", &problem.radius, n)?;
-        if let Some(&bad) = problem.radius.iter().find(|&&r| r < 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "radius",
-                value: bad,
-                allowed: "values >= 0 (distance from the wiper spindle)",
-            });
-        }
         problem.motion.validate()?;
         problem.forces.validate(n)?;
-        check_positive("dt", options.dt)?;
-        check_positive("sample_rate", options.sample_rate)?;
-        let per_sample = 1.0 / (options.dt * options.sample_rate);
-        let stride = per_sample.round();
-        if !(stride >= 1.0 && (per_sample - stride).abs() <= 1e-9 * stride && stride < 1e12) {
+        let stride = steps_per_sample(options.dt, options.sample_rate)?;
+        if stride >= 1e12 {
             return Err(Error::SampleRateMismatch {
                 dt: options.dt,
                 sample_rate: options.sample_rate,
-                steps_per_sample: per_sample,
+                steps_per_sample: stride,
             });
         }
-        let record = match &options.record {
-            None => (0..n).collect(),
-            Some(rec) => {
-                for (position, &index) in rec.iter().enumerate() {
-                    if index >= n {
-                        return Err(Error::IndexOutOfRange {
-                            name: "record",
-                            position,
-                            index,
-                            len: n,
-                        });
-                    }
-                }
-                rec.clone()
-            }
-        };
+        let record = record_nodes(&options.record, n)?;
         let limit = rk4_limit(&chain, &problem.friction, problem.forces.max());
-        if options.dt > limit.dt_max {
-            return Err(Error::StepBeyondStability {
-                dt: options.dt,
-                dt_max: limit.dt_max,
-                omega_max: limit.omega_max,
-                rate: limit.rate,
-            });
-        }
+        check_rk4_step(options.dt, &limit)?;
         Ok(WipeIntegrator {
             problem,
             chain,

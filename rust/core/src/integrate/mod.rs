@@ -214,9 +214,9 @@ pub(crate) fn non_finite_error(t: f64, x: &[f64], v: &[f64]) -> Error {
     }
 }
 
-/// Validate `problem` and `options` and derive the step grid.
-fn prepare<'a>(problem: &'a Problem, options: &Options) -> Result<Prepared<'a>> {
-    let n = problem.radius.len();
+/// The chain for nodes at `radius` (m from the spindle, finite, >= 0, at least one node).
+pub(crate) fn chain_on_radius(lip: &LipParams, radius: &[f64], node_length: f64) -> Result<Chain> {
+    let n = radius.len();
     if n == 0 {
         return Err(Error::LengthMismatch {
             name: "radius",
@@ -224,31 +224,75 @@ fn prepare<'a>(problem: &'a Problem, options: &Options) -> Result<Prepared<'a>> 
             expected: 1,
         });
     }
-    let chain = Chain::new(&problem.lip, n, problem.node_length)?;
-    check_finite_slice("radius", &problem.radius, n)?;
-    if let Some(&bad) = problem.radius.iter().find(|&&r| r < 0.0) {
+    let chain = Chain::new(lip, n, node_length)?;
+    check_finite_slice("radius", radius, n)?;
+    if let Some(&bad) = radius.iter().find(|&&r| r < 0.0) {
         return Err(Error::InvalidParameter {
             name: "radius",
             value: bad,
             allowed: "values >= 0 (distance from the wiper spindle)",
         });
     }
+    Ok(chain)
+}
+
+/// Steps of `dt` per output sample, which must be a whole number (returned as a float).
+pub(crate) fn steps_per_sample(dt: f64, sample_rate: f64) -> Result<f64> {
+    check_positive("dt", dt)?;
+    check_positive("sample_rate", sample_rate)?;
+    let per_sample = 1.0 / (dt * sample_rate);
+    let stride = per_sample.round();
+    if !(stride >= 1.0 && (per_sample - stride).abs() <= 1e-9 * stride) {
+        return Err(Error::SampleRateMismatch {
+            dt,
+            sample_rate,
+            steps_per_sample: per_sample,
+        });
+    }
+    Ok(stride)
+}
+
+/// The recorded node indices (`None`: all `n`), each checked to be below `n`.
+pub(crate) fn record_nodes(record: &Option<Vec<usize>>, n: usize) -> Result<Vec<usize>> {
+    match record {
+        None => Ok((0..n).collect()),
+        Some(rec) => {
+            if let Some((position, &index)) = rec.iter().enumerate().find(|(_, &i)| i >= n) {
+                return Err(Error::IndexOutOfRange {
+                    name: "record",
+                    position,
+                    index,
+                    len: n,
+                });
+            }
+            Ok(rec.clone())
+        }
+    }
+}
+
+/// Refuse an RK4 step beyond the stability estimate `limit`, naming the largest stable one.
+pub(crate) fn check_rk4_step(dt: f64, limit: &StabilityLimit) -> Result<()> {
+    if dt > limit.dt_max {
+        return Err(Error::StepBeyondStability {
+            dt,
+            dt_max: limit.dt_max,
+            omega_max: limit.omega_max,
+            rate: limit.rate,
+        });
+    }
+    Ok(())
+}
+
+/// Validate `problem` and `options` and derive the step grid.
+fn prepare<'a>(problem: &'a Problem, options: &Options) -> Result<Prepared<'a>> {
+    let chain = chain_on_radius(&problem.lip, &problem.radius, problem.node_length)?;
+    let n = problem.radius.len();
     problem.normal_force.validate(n)?;
     problem.omega.validate()?;
     check_finite_slice("x0", &problem.x0, n)?;
     check_finite_slice("v0", &problem.v0, n)?;
     check_positive("t_end", options.t_end)?;
-    check_positive("dt", options.dt)?;
-    check_positive("sample_rate", options.sample_rate)?;
-    let per_sample = 1.0 / (options.dt * options.sample_rate);
-    let stride = per_sample.round();
-    if !(stride >= 1.0 && (per_sample - stride).abs() <= 1e-9 * stride) {
-        return Err(Error::SampleRateMismatch {
-            dt: options.dt,
-            sample_rate: options.sample_rate,
-            steps_per_sample: per_sample,
-        });
-    }
+    let stride = steps_per_sample(options.dt, options.sample_rate)?;
     let samples_f = (options.t_end * options.sample_rate * (1.0 + 1e-12)).floor();
     if samples_f < 1.0 {
         return Err(Error::InvalidParameter {
@@ -264,22 +308,7 @@ fn prepare<'a>(problem: &'a Problem, options: &Options) -> Result<Prepared<'a>> 
             allowed: "at most 1e12 time steps (t_end / dt)",
         });
     }
-    let record = match &options.record {
-        None => (0..n).collect(),
-        Some(rec) => {
-            for (position, &index) in rec.iter().enumerate() {
-                if index >= n {
-                    return Err(Error::IndexOutOfRange {
-                        name: "record",
-                        position,
-                        index,
-                        len: n,
-                    });
-                }
-            }
-            rec.clone()
-        }
-    };
+    let record = record_nodes(&options.record, n)?;
     let (rtol, atol) = (options.rtol, options.atol);
     if options.method == Method::Dopri5 {
         let min_rtol = 100.0 * f64::EPSILON;
@@ -325,14 +354,7 @@ pub fn simulate(problem: &Problem, options: &Options) -> Result<Trajectory> {
     let (steps, rejected) = match options.method {
         Method::Rk4 => {
             let limit = rk4_limit(&p.chain, &problem.friction, problem.normal_force.max());
-            if options.dt > limit.dt_max {
-                return Err(Error::StepBeyondStability {
-                    dt: options.dt,
-                    dt_max: limit.dt_max,
-                    omega_max: limit.omega_max,
-                    rate: limit.rate,
-                });
-            }
+            check_rk4_step(options.dt, &limit)?;
             (rk4::run(&p, &mut rec)?, 0)
         }
         Method::Dopri5 => dopri5::run(&p, &mut rec)?,
