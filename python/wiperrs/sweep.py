@@ -17,7 +17,7 @@ import numpy as np
 
 from . import _core, analysis
 from ._validate import integer_at_least
-from .design import Design
+from .design import RUN_KEYS, Design
 from .errors import InputError
 
 if TYPE_CHECKING:
@@ -41,9 +41,7 @@ def _expand(base: Design, grid: Mapping[str, Sequence[Any]] | None,
     """The override mappings of the sweep, checking names and values' types up front."""
     if grid is not None and designs is not None:
         raise InputError("give grid or designs, not both")
-    valid = set(base.parameter_names()) | {f"run.{k}" for k in ("load", "attachment",
-                                                                 "omega", "t_end", "dt",
-                                                                 "sample_rate")}
+    valid = set(base.parameter_names()) | {f"run.{k}" for k in RUN_KEYS}
 
     def check_name(name: Any) -> str:
         if not isinstance(name, str) or name not in valid:
