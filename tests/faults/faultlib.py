@@ -16,9 +16,7 @@ valid) and classifies what happened:
 - ``silent garbage``: a result that breaks its invariants (NaN, inf, imbalance) with no error
   and no warning;
 - ``data loss``: a result that dropped part of its input (sweep rows, a design field, an
-  output file overwritten);
-- ``known hang (xfail)``: a Ctrl-C latency case that waits on the core polling its cancel
-  token (marked xfail(strict=True) until that work merges).
+  output file overwritten).
 
 The suite asserts that none falls in the last five classes; ``report.py`` prints the tally.
 """
@@ -45,7 +43,7 @@ import wiperrs
 from wiperrs import ConvergenceError, SimulationError, StabilityError, WiperrsError
 
 CLASSES = ("clean error", "valid result", "flagged result", "unclean error", "crash", "hang",
-           "silent garbage", "data loss", "known hang (xfail)")
+           "silent garbage", "data loss")
 #: The classes the suite must never see.
 BAD = ("unclean error", "crash", "hang", "silent garbage", "data loss")
 #: Seconds one in-process case may take before it counts as a hang (the slowest valid case,

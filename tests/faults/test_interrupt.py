@@ -2,12 +2,14 @@
 
 Each case runs in a child process that installs ``signal.default_int_handler`` itself (as an
 interactive Python does), starts the call, sends itself SIGINT from a timer thread once the
-call is under way, and reports how long the call took to stop after the signal. The cases
-that depend on the core polling its cancel token inside one long core call are marked
-xfail(strict=True) until that work (another engineer's, in the core's integrators, contact
-batch and design batch loops) is merged: the binding raises the token on Ctrl-C
-(``errors::run_cancellable``) but the core does not look at it yet, so today such a call
-stops only when the core call returns.
+call is under way, and reports how long the call took to stop after the signal. The binding
+raises the core's cancel token on Ctrl-C (``errors::run_cancellable``) and the core polls it
+inside its long loops (integrators, contact batch, design batch); the optimiser and the sweep
+look between their Python-side steps.
+
+``solve_contact_many`` is also signalled early (0.1 s, 0.3 s), while its outputs are being
+allocated: writing zeros into 600 MB of batch outputs before the first poll once held a
+Ctrl-C 0.6-0.85 s (now the allocator's zeroed pages are touched only as results land).
 """
 
 from __future__ import annotations
@@ -123,17 +125,10 @@ CASES = {
                              "executor=pool, progress=False)", "python"),
 }
 
-CORE_POLLING = pytest.mark.xfail(
-    strict=True,
-    reason="needs the core to poll the Cancel token inside long loops (integrators, contact "
-           "batch, run_designs): being added by another engineer; until it merges the core "
-           "ignores the token raised by errors::run_cancellable and the call stops only when "
-           "it returns")
 
-
-def _measure(name: str) -> dict[str, object]:
+def _measure(name: str, delay: float) -> dict[str, object]:
     setup, call, _ = CASES[name]
-    code = _CHILD.format(setup=textwrap.dedent(setup), call=call, delay=DELAY_S)
+    code = _CHILD.format(setup=textwrap.dedent(setup), call=call, delay=delay)
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=300, check=False)
     if proc.returncode != 0 or not proc.stdout.strip():
@@ -143,30 +138,19 @@ def _measure(name: str) -> dict[str, object]:
     return result
 
 
-#: The long core calls whose loops do not poll the token yet.
-PENDING: set[str] = set()
-
-#: Cases that stop late intermittently, with what is known: an open defect, shown in the
-#: fault table as "known hang (xfail)" whenever it happens, not hidden.
-INTERMITTENT = {
-    "solve_contact_many": pytest.mark.xfail(
-        strict=False,
-        reason="stopped 0.76 s and 0.85 s after SIGINT in 2 of 5 full CI runs on 2 cores "
-               "(always < 0.5 s alone, 10 of 10); the np.stack copy was ruled out (now row "
-               "by row); the rest of the delay is not yet found"),
-}
+#: Extra signal times (s) for calls that do heavy set-up before their first poll.
+EARLY = {"solve_contact_many": [0.1, 0.3]}
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=CORE_POLLING) if n in PENDING
-    else pytest.param(n, marks=INTERMITTENT[n]) if n in INTERMITTENT else n for n in CASES])
-def test_ctrl_c_stops_within_half_a_second(name: str) -> None:
-    result = _measure(name)
+@pytest.mark.parametrize(("name", "delay"), [(n, DELAY_S) for n in CASES] + [
+    (n, d) for n, delays in EARLY.items() for d in delays])
+def test_ctrl_c_stops_within_half_a_second(name: str, delay: float) -> None:
+    result = _measure(name, delay)
     latency = result["latency_s"]
     stopped = result["outcome"] == "interrupted" and isinstance(latency, float)
     ok = stopped and latency <= LATENCY_S  # type: ignore[operator]
-    late = "known hang (xfail)" if name in PENDING else "hang"
-    fl.record("Ctrl-C", name, "SIGINT", fl.Outcome("clean error" if ok else late, f"{result}"))
+    case = name if delay == DELAY_S else f"{name}, signalled at {delay} s"
+    fl.record("Ctrl-C", case, "SIGINT", fl.Outcome("clean error" if ok else "hang", f"{result}"))
     assert result["outcome"] == "interrupted", f"the call finished before the signal: {result}"
     assert latency is not None and latency <= LATENCY_S, (  # type: ignore[operator]
         f"{name} stopped {latency:.2f} s after SIGINT (allowed {LATENCY_S} s): {result}")

@@ -62,20 +62,49 @@ pub fn check(
     Ok(())
 }
 
+/// Types whose all-zero bytes are a valid value, equal to `T::default()`: a buffer of them
+/// can come zeroed from the allocator.
+///
+/// # Safety
+/// An implementor must be valid, and equal to its `Default`, when every byte is zero.
+pub unsafe trait Zeroable: Copy + Default {}
+
+// SAFETY: zero bytes are 0, 0.0 and false, each type's default.
+unsafe impl Zeroable for f64 {}
+unsafe impl Zeroable for f32 {}
+unsafe impl Zeroable for u8 {}
+unsafe impl Zeroable for u32 {}
+unsafe impl Zeroable for u64 {}
+unsafe impl Zeroable for usize {}
+unsafe impl Zeroable for i64 {}
+unsafe impl Zeroable for bool {}
+
 /// A zeroed `Vec` of `len` values, checked against the limit and allocated fallibly.
-pub fn zeroed<T: Copy + Default>(
-    what: &'static str,
-    len: usize,
-    hint: &'static str,
-) -> Result<Vec<T>> {
+///
+/// The memory comes zeroed from the allocator (`calloc`: for a big buffer, fresh pages the
+/// kernel zeroes on first write) instead of being written with zeros here. A batch output of
+/// hundreds of MB is therefore not one uninterruptible pass over all its pages before the
+/// first result (0.4-0.8 s measured for 60,000 contact screens on 2 cores, during which a
+/// Ctrl-C waited): each page is touched only when its result is written, between polls.
+pub fn zeroed<T: Zeroable>(what: &'static str, len: usize, hint: &'static str) -> Result<Vec<T>> {
     check(what, len, std::mem::size_of::<T>(), hint)?;
-    let mut v = Vec::new();
-    v.try_reserve_exact(len).map_err(|_| Error::TooLarge {
+    let too_large = || Error::TooLarge {
         what,
         bytes: (len as f64) * (std::mem::size_of::<T>() as f64),
         limit: limit() as f64,
         hint,
-    })?;
-    v.resize(len, T::default());
-    Ok(v)
+    };
+    let layout = std::alloc::Layout::array::<T>(len).map_err(|_| too_large())?;
+    if layout.size() == 0 {
+        return Ok(Vec::new());
+    }
+    // SAFETY: the layout's size is non-zero (checked above).
+    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<T>();
+    if ptr.is_null() {
+        return Err(too_large());
+    }
+    // SAFETY: `ptr` comes from the global allocator with the layout of exactly `len` values
+    // of `T` (so capacity `len`, alignment of `T`), and all `len` are initialised: zero bytes
+    // are a valid `T` (`Zeroable`).
+    Ok(unsafe { Vec::from_raw_parts(ptr, len, len) })
 }
