@@ -233,7 +233,11 @@ def test_a_disk_too_small_for_the_store_leaves_nothing_behind(small_disk: Path) 
 
 # ------------------------------------------------------------------------------ Ctrl-C
 
-_CHILD = textwrap.dedent("""
+#: The chunk (s of wiping) of the Ctrl-C run: long enough in wall time (about 0.5 s here, a
+#: 5 s chunk took 80 ms) that the signal lands inside one, however fast the machine.
+CTRL_C_CHUNK = 30.0
+
+_CHILD = textwrap.dedent(f"""
     import math, signal, sys, time
     import wiperrs
     # A process started in the background inherits SIGINT ignored: install Python's own.
@@ -242,8 +246,8 @@ _CHILD = textwrap.dedent("""
     def progress(p):
         print("saved", p.samples, flush=True)
     try:
-        wiperrs.simulate_wipe(None, wiperrs.Surface.reference(), pattern, 60.0,
-                              store=sys.argv[1], chunk=5.0, progress=progress,
+        wiperrs.simulate_wipe(None, wiperrs.Surface.reference(), pattern, 3600.0,
+                              store=sys.argv[1], chunk={CTRL_C_CHUNK}, progress=progress,
                               spectrum=128)
     except KeyboardInterrupt:
         print("stopped", flush=True)
@@ -255,25 +259,32 @@ def test_ctrl_c_stops_mid_chunk_within_half_a_second(tmp_path: Path) -> None:
     proc = subprocess.Popen([sys.executable, "-c", _CHILD, str(path)], stdout=subprocess.PIPE,
                             text=True)
     assert proc.stdout is not None
-    line = proc.stdout.readline()  # the first 10 s chunk is saved
-    assert line.startswith("saved"), line
-    time.sleep(0.1)  # well inside the next chunk (about half a second of wall time)
+    told = [proc.stdout.readline()]  # the first chunk is saved
+    assert told[0].startswith("saved"), told
+    time.sleep(0.1)  # inside a later chunk's integration
     sent = time.perf_counter()
     proc.send_signal(signal.SIGINT)
-    rest = proc.stdout.readline()
+    # A chunk may still be told between the signal and the stop (on a machine where a chunk
+    # is shorter than the sleep): read up to "stopped".
+    while not told[-1].startswith("stopped") and told[-1]:
+        told.append(proc.stdout.readline())
     latency = time.perf_counter() - sent
     proc.wait(timeout=30)
     proc.stdout.close()
-    assert rest.strip() == "stopped", rest
+    assert told[-1].strip() == "stopped", told
     assert latency <= 0.5, f"Ctrl-C took {latency:.3f} s"
     print(f"Ctrl-C latency {latency * 1e3:.0f} ms")
     part = WipeRun.open(path)
     # A chunk's progress is told once the next one is integrated (the writer saves chunk j
-    # while chunk j + 1 integrates): the interrupted chunk is the one after that.
-    assert part.samples == int(line.split()[1]) + 5000 and not part.complete
-    opts = {"chunk": 5.0, "spectrum": 128, "progress": False}
-    done = simulate_wipe(None, SURFACE, PATTERN, 12.0, store=path, resume=True, **opts)
-    whole = simulate_wipe(None, SURFACE, PATTERN, 12.0, **opts)
+    # while chunk j + 1 integrates): the store holds one chunk more than was last told.
+    per_chunk = int(told[0].split()[1]) - 1  # the first chunk's samples, less the initial one
+    last_told = int(told[-2].split()[1])
+    assert last_told == (len(told) - 1) * per_chunk + 1, told
+    assert part.samples == last_told + per_chunk and not part.complete
+    duration = part.samples / per_chunk * CTRL_C_CHUNK + CTRL_C_CHUNK / 2  # a part chunk more
+    opts = {"chunk": CTRL_C_CHUNK, "spectrum": 128, "progress": False}
+    done = simulate_wipe(None, SURFACE, PATTERN, duration, store=path, resume=True, **opts)
+    whole = simulate_wipe(None, SURFACE, PATTERN, duration, **opts)
     _assert_identical(done, whole)
 
 

@@ -48,10 +48,10 @@ fn an_allocation_beyond_physical_memory_is_refused_not_aborted() {
 
 /// Resident memory of this process (bytes), from `/proc/self/statm`.
 #[cfg(target_os = "linux")]
-fn resident_bytes() -> f64 {
-    let statm = std::fs::read_to_string("/proc/self/statm").unwrap();
-    let pages: f64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
-    pages * 4096.0
+fn resident_bytes() -> Option<f64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: f64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096.0)
 }
 
 #[cfg(target_os = "linux")]
@@ -61,10 +61,13 @@ fn a_zeroed_buffer_is_not_touched_before_it_is_written() {
     // uninterruptible pass over hundreds of MB (0.4-0.8 s for 60,000 contact screens, which
     // held a Ctrl-C past 0.5 s). Fresh zeroed pages are not resident until written.
     const BYTES: usize = 256 << 20;
-    let before = resident_bytes();
+    let before = resident_bytes().unwrap();
     let mut buffer = alloc::zeroed::<f64>("big batch", BYTES / 8, "").unwrap();
-    let grown = resident_bytes() - before;
-    assert!(grown < (BYTES / 2) as f64, "allocation made {grown} bytes resident");
+    let grown = resident_bytes().unwrap() - before;
+    assert!(
+        grown < (BYTES / 2) as f64,
+        "allocation made {grown} bytes resident"
+    );
     buffer[BYTES / 16] = 1.0; // one page written: the rest stays untouched
     assert_eq!(buffer[BYTES / 16 + 1], 0.0);
 }
@@ -72,9 +75,18 @@ fn a_zeroed_buffer_is_not_touched_before_it_is_written() {
 #[test]
 fn a_zeroed_buffer_holds_the_default_of_each_type_and_may_be_empty() {
     // The memory comes zeroed from the allocator, not written here: check what it reads as.
-    assert_eq!(alloc::zeroed::<u64>("counts", 1000, "").unwrap(), vec![0u64; 1000]);
-    assert_eq!(alloc::zeroed::<usize>("counts", 3, "").unwrap(), vec![0usize; 3]);
-    assert_eq!(alloc::zeroed::<bool>("flags", 17, "").unwrap(), vec![false; 17]);
+    assert_eq!(
+        alloc::zeroed::<u64>("counts", 1000, "").unwrap(),
+        vec![0u64; 1000]
+    );
+    assert_eq!(
+        alloc::zeroed::<usize>("counts", 3, "").unwrap(),
+        vec![0usize; 3]
+    );
+    assert_eq!(
+        alloc::zeroed::<bool>("flags", 17, "").unwrap(),
+        vec![false; 17]
+    );
     assert_eq!(alloc::zeroed::<u8>("bytes", 5, "").unwrap(), vec![0u8; 5]);
     let big = alloc::zeroed::<f64>("big", 1 << 22, "").unwrap();
     assert_eq!(big.len(), 1 << 22);
