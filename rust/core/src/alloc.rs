@@ -71,12 +71,10 @@ pub unsafe trait Zeroable: Copy + Default {}
 
 // SAFETY: zero bytes are 0, 0.0 and false, each type's default.
 unsafe impl Zeroable for f64 {}
-unsafe impl Zeroable for f32 {}
 unsafe impl Zeroable for u8 {}
 unsafe impl Zeroable for u32 {}
 unsafe impl Zeroable for u64 {}
 unsafe impl Zeroable for usize {}
-unsafe impl Zeroable for i64 {}
 unsafe impl Zeroable for bool {}
 
 /// A zeroed `Vec` of `len` values, checked against the limit and allocated fallibly.
