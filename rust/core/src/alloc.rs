@@ -82,7 +82,7 @@ unsafe impl Zeroable for bool {}
 /// The memory comes zeroed from the allocator (`calloc`: for a big buffer, fresh pages the
 /// kernel zeroes on first write) instead of being written with zeros here. A batch output of
 /// hundreds of MB is therefore not one uninterruptible pass over all its pages before the
-/// first result (0.4-0.8 s measured for 60,000 contact screens on 2 cores, during which a
+/// first result (0.3-0.9 s measured for 60,000 contact screens on 2 cores, during which a
 /// Ctrl-C waited): each page is touched only when its result is written, between polls.
 pub fn zeroed<T: Zeroable>(what: &'static str, len: usize, hint: &'static str) -> Result<Vec<T>> {
     check(what, len, std::mem::size_of::<T>(), hint)?;

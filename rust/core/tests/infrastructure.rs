@@ -58,7 +58,7 @@ fn resident_bytes() -> Option<f64> {
 #[test]
 fn a_zeroed_buffer_is_not_touched_before_it_is_written() {
     // Writing zeros into a big batch output before the first cancel poll was one
-    // uninterruptible pass over hundreds of MB (0.4-0.8 s for 60,000 contact screens, which
+    // uninterruptible pass over hundreds of MB (0.3-0.9 s for 60,000 contact screens, which
     // held a Ctrl-C past 0.5 s). Fresh zeroed pages are not resident until written.
     const BYTES: usize = 256 << 20;
     let before = resident_bytes().unwrap();
