@@ -4,7 +4,8 @@
 //! The map of the crate, by domain:
 //! - [`contact`]: the static contact of the blade on the screen (beam on a unilateral Winkler
 //!   foundation), one screen or many in parallel;
-//! - [`dynamics`]: the lip chain, friction laws, the RK4 stability limit, the integrators and
+//! - [`dynamics`]: the lip chain and the blade in motion (a body carrying the lip), the
+//!   friction laws, the RK4 stability limit, the integrators and
 //!   the linear stability of steady sliding ([`dynamics::modes`]);
 //! - [`wipe`]: whole wipe cycles (motion with reversals, forces over the arc, chunked runs);
 //! - [`sweep`]: many designs at once, contact then dynamics, in parallel, with per-design
@@ -28,6 +29,8 @@ pub use contact::{
     initial_gap, solve_contact, solve_contact_many, solve_contact_many_with, BladeSpec,
     ContactBatch, ContactGradient, ContactSolution, ContactSolver, ScreenKind, ScreenShape,
 };
+pub use dynamics::body::modal::{Keep, Modes};
+pub use dynamics::body::{body_modes, Body, BodyParams, TwoLayerModel};
 pub use dynamics::chain::{Chain, LipParams};
 pub use dynamics::friction::FrictionLaw;
 pub use dynamics::integrate::{
@@ -40,6 +43,7 @@ pub use dynamics::modes::{
     Onset, Sensitivity, Sliding, SlidingCase, Solver, Stability, Which,
 };
 pub use dynamics::stability::StabilityLimit;
+pub use dynamics::two_layer::{ModalBody, TwoLayer};
 pub use error::{Error, Result};
 pub use kernels::isa::Isa;
 pub use sweep::{

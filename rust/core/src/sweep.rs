@@ -175,6 +175,9 @@ pub fn run_design_with(design: &DesignPoint, options: &SweepOptions) -> Result<D
         omega: design.omega.clone(),
         x0: vec![0.0; n],
         v0: vec![0.0; n],
+        body: None,
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
     };
     let mut run = design.options.clone();
     if run.cancel.is_none() {

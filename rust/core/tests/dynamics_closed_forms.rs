@@ -31,6 +31,9 @@ fn single_node(damping: f64) -> Problem {
         omega: Schedule::Constant(1e4),
         x0: vec![0.0],
         v0: vec![0.0],
+        body: None,
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
     }
 }
 
@@ -131,6 +134,9 @@ fn free_chain_modes_oscillate_at_their_frequencies() {
             omega: Schedule::Constant(1.0),
             x0: shape.clone(),
             v0: vec![0.0; n],
+            body: None,
+            body_x0: Vec::new(),
+            body_v0: Vec::new(),
         };
         let (m, k, kc) = (0.15 * ds, 1e4 * ds, kc_len / ds);
         let w = ((k + 2.0 * kc * (1.0 - (PI * j as f64 / n as f64).cos())) / m).sqrt();
@@ -167,6 +173,9 @@ fn reference_problem(n: usize) -> Problem {
         omega: Schedule::Constant(1.0),
         x0: vec![0.0; n],
         v0: vec![0.0; n],
+        body: None,
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
     }
 }
 

@@ -29,6 +29,9 @@ fn reference_problem(n: usize) -> Problem {
         omega: Schedule::Constant(1.0),
         x0: vec![0.0; n],
         v0: vec![0.0; n],
+        body: None,
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
     }
 }
 
@@ -69,6 +72,7 @@ fn caller_buffers_get_exactly_what_simulate_returns() {
                     dissipated: ed,
                     stored: es,
                 }),
+                ..Default::default()
             },
         )
         .unwrap();

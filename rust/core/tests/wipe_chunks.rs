@@ -114,6 +114,9 @@ fn equals_simulate_with_the_same_inputs_tabulated_bit_for_bit() {
         },
         x0: vec![0.0; N],
         v0: vec![0.0; N],
+        body: None,
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
     };
     let tr = simulate(&reference, &Options::rk4(steps as f64 * DT, DT, 1000.0)).unwrap();
     let mut state = WipeState::at_rest(N);

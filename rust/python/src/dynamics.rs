@@ -87,6 +87,9 @@ pub fn stability_limit(
         omega: Schedule::Constant(0.0),
         x0: vec![0.0; n_nodes],
         v0: vec![0.0; n_nodes],
+        body: None,
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
     };
     let StabilityLimit {
         dt_max,
@@ -156,6 +159,9 @@ fn problem(
         radius,
         x0: slice1(x0, "x0")?.to_vec(),
         v0: slice1(v0, "v0")?.to_vec(),
+        body: None,
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
     })
 }
 
@@ -268,6 +274,7 @@ pub fn simulate<'py>(
                 x: xs,
                 v: vs,
                 energy: es,
+                ..Default::default()
             };
             wiperrs_core::simulate_into(&problem, &options, out)
         })?

@@ -33,6 +33,9 @@ pub fn reference_problem(n: usize) -> Problem {
         omega: Schedule::Constant(1.0),
         x0: vec![0.0; n],
         v0: vec![0.0; n],
+        body: None,
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
     }
 }
 

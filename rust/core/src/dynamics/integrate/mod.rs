@@ -21,12 +21,15 @@
 mod dopri5;
 mod pages;
 pub(crate) mod rk4;
+mod rk4_two_layer;
 pub mod schedule;
 
 use crate::cancel::Cancel;
+use crate::dynamics::body::Body;
 use crate::dynamics::chain::{Chain, LipParams};
 use crate::dynamics::friction::FrictionLaw;
 use crate::dynamics::stability::{rk4_limit, StabilityLimit};
+use crate::dynamics::two_layer::TwoLayer;
 use crate::error::{check_finite_slice, check_positive, Error, Result};
 use crate::kernels::isa::Isa;
 pub use schedule::{NormalForce, Schedule};
@@ -75,6 +78,13 @@ pub struct Problem {
     pub x0: Vec<f64>,
     /// Initial velocity per node (m/s).
     pub v0: Vec<f64>,
+    /// The body that carries the lip (`None`: the lip chain on a fixed body, the paper's
+    /// model); with a body, `lip` is the lip tip on its tie to the body.
+    pub body: Option<Body>,
+    /// Initial body displacement per node (m; empty: at rest), projected on the kept modes.
+    pub body_x0: Vec<f64>,
+    /// Initial body velocity per node (m/s; empty: at rest), likewise.
+    pub body_v0: Vec<f64>,
 }
 
 /// How to run it.
@@ -179,6 +189,12 @@ pub struct Trajectory {
     pub v: Vec<f64>,
     /// The energy balance, when asked for.
     pub energy: Option<EnergyBalance>,
+    /// Body displacements at the recorded nodes, same layout as `x` (m; empty without a body).
+    pub body_x: Vec<f64>,
+    /// Body velocities, same layout (m/s; empty without a body).
+    pub body_v: Vec<f64>,
+    /// Body modes the run kept (0 without a body).
+    pub body_modes: usize,
     /// Accepted steps.
     pub steps: usize,
     /// Rejected steps (dopri5).
@@ -190,6 +206,8 @@ pub struct Trajectory {
 /// Validated inputs, ready for the integrators.
 pub(crate) struct Prepared<'a> {
     pub chain: Chain,
+    /// The body, validated (the two-layer model is built when the run starts).
+    pub body: Option<&'a Body>,
     pub problem: &'a Problem,
     pub isa: Isa,
     pub dt: f64,
@@ -235,6 +253,10 @@ pub struct Output<'a> {
     pub v: Option<&'a mut [f64]>,
     /// The energy balance (J), `samples` values each.
     pub energy: Option<EnergyOutput<'a>>,
+    /// Body displacements at the recorded nodes (m), the layout of `x` (runs with a body).
+    pub body_x: Option<&'a mut [f64]>,
+    /// Body velocities (m/s), likewise.
+    pub body_v: Option<&'a mut [f64]>,
 }
 
 /// Caller-provided buffers for the energy balance, `samples` values each (J).
@@ -268,6 +290,8 @@ pub struct RunStats {
     pub rejected: usize,
     /// The instruction set the kernels ran on.
     pub isa: Isa,
+    /// Body modes the run kept (0 without a body).
+    pub body_modes: usize,
 }
 
 /// One output buffer: the caller's slice (written in place) or a `Vec` reserved for the whole
@@ -342,6 +366,10 @@ pub(crate) struct Sink<'a> {
     t: Option<Buf<'a>>,
     x: Option<Buf<'a>>,
     v: Option<Buf<'a>>,
+    /// Body displacement and velocity (two-layer runs).
+    body: [Option<Buf<'a>>; 2],
+    /// The recorded nodes' body values of the row being written.
+    body_row: [Vec<f64>; 2],
     /// Friction work, dissipation, stored energy.
     energy: Option<[Buf<'a>; 3]>,
     record: &'a [usize],
@@ -378,6 +406,15 @@ impl<'a> Sink<'a> {
         check_output("t output", &out.t, rows)?;
         check_output("x output", &out.x, cells)?;
         check_output("v output", &out.v, cells)?;
+        check_output("body_x output", &out.body_x, cells)?;
+        check_output("body_v output", &out.body_v, cells)?;
+        if p.body.is_none() && (out.body_x.is_some() || out.body_v.is_some()) {
+            return Err(Error::InvalidParameter {
+                name: "body output",
+                value: 1.0,
+                allowed: "only for a run with a body",
+            });
+        }
         if let Some(e) = &out.energy {
             if !p.energy {
                 return Err(Error::InvalidParameter {
@@ -401,13 +438,18 @@ impl<'a> Sink<'a> {
             }
         }
         let mut out = out;
-        for b in [out.x.as_deref_mut(), out.v.as_deref_mut()]
-            .into_iter()
-            .flatten()
+        for b in [
+            out.x.as_deref_mut(),
+            out.v.as_deref_mut(),
+            out.body_x.as_deref_mut(),
+            out.body_v.as_deref_mut(),
+        ]
+        .into_iter()
+        .flatten()
         {
             pages::advise_huge_pages(b);
         }
-        Ok(Sink::from_bufs(
+        let mut sink = Sink::from_bufs(
             p,
             out.t.map(Buf::Slice),
             out.x.map(Buf::Slice),
@@ -419,7 +461,9 @@ impl<'a> Sink<'a> {
                     Buf::Slice(e.stored),
                 ]
             }),
-        ))
+        );
+        sink.body = [out.body_x.map(Buf::Slice), out.body_v.map(Buf::Slice)];
+        Ok(sink)
     }
 
     fn from_bufs(
@@ -437,6 +481,8 @@ impl<'a> Sink<'a> {
             t,
             x,
             v,
+            body: [None, None],
+            body_row: [vec![0.0; cols], vec![0.0; cols]],
             energy,
             record: &p.record,
             all_nodes,
@@ -448,6 +494,16 @@ impl<'a> Sink<'a> {
     /// Record the state of the nodes (`x`, `v`: n values each) at time `t` (`work`,
     /// `dissipated` in J) in the next row.
     pub fn push(&mut self, chain: &Chain, t: f64, x: &[f64], v: &[f64], work: f64, diss: f64) {
+        let stored = if self.energy.is_some() {
+            chain.stored_energy(x, v)
+        } else {
+            0.0
+        };
+        self.push_lip(t, x, v, (work, diss, stored));
+    }
+
+    /// The time, the lip's rows and the energy of the next row.
+    fn push_lip(&mut self, t: f64, x: &[f64], v: &[f64], (work, diss, stored): (f64, f64, f64)) {
         let r = self.row;
         self.row += 1;
         if let Some(b) = self.t.as_mut() {
@@ -461,8 +517,47 @@ impl<'a> Sink<'a> {
         if let Some([w, d, s]) = self.energy.as_mut() {
             w.put(r, work);
             d.put(r, diss);
-            s.put(r, chain.stored_energy(x, v));
+            s.put(r, stored);
         }
+    }
+
+    /// Record a two-layer state at time `t` (`work`, `dissipated` in J): the lip's rows, the
+    /// body's at the recorded nodes (`Phi q`, `Phi q'`), the stored energy of both layers.
+    pub(crate) fn push_two_layer(
+        &mut self,
+        tl: &TwoLayer,
+        t: f64,
+        state: &rk4_two_layer::State,
+        (work, diss): (f64, f64),
+    ) {
+        let n = tl.model.n;
+        let (x, v) = (state.x.nodes(n), state.v.nodes(n));
+        self.push_two_layer_at(tl, t, [x, v], [&state.q, &state.p], (work, diss));
+    }
+
+    /// As [`Sink::push_two_layer`] from the lip's node values and the body's modal ones.
+    pub(crate) fn push_two_layer_at(
+        &mut self,
+        tl: &TwoLayer,
+        t: f64,
+        [x, v]: [&[f64]; 2],
+        [q, p]: [&[f64]; 2],
+        (work, diss): (f64, f64),
+    ) {
+        let r = self.row;
+        for (k, modal) in [q, p].into_iter().enumerate() {
+            if let Some(buf) = self.body[k].as_mut() {
+                tl.body.nodal_at(modal, self.record, &mut self.body_row[k]);
+                // The row holds the recorded nodes in order: a straight copy.
+                buf.put_row(r, &self.body_row[k], self.record, true, self.stream);
+            }
+        }
+        let stored = if self.energy.is_some() {
+            tl.stored_energy(x, v, q, p)
+        } else {
+            0.0
+        };
+        self.push_lip(t, x, v, (work, diss, stored));
     }
 
     /// Rows written so far.
@@ -587,6 +682,7 @@ fn prepare<'a>(problem: &'a Problem, options: &'a Options) -> Result<Prepared<'a
     problem.omega.validate()?;
     check_finite_slice("x0", &problem.x0, n)?;
     check_finite_slice("v0", &problem.v0, n)?;
+    check_body(problem, n)?;
     check_positive("t_end", options.t_end)?;
     let stride = steps_per_sample(options.dt, options.sample_rate)?;
     let samples_f = (options.t_end * options.sample_rate * (1.0 + 1e-12)).floor();
@@ -634,6 +730,7 @@ fn prepare<'a>(problem: &'a Problem, options: &'a Options) -> Result<Prepared<'a
     }
     Ok(Prepared {
         chain,
+        body: problem.body.as_ref(),
         problem,
         isa: Isa::resolve(options.isa),
         dt: options.dt,
@@ -649,11 +746,43 @@ fn prepare<'a>(problem: &'a Problem, options: &'a Options) -> Result<Prepared<'a
     })
 }
 
-/// The RK4 stability estimate for a problem (see [`crate::dynamics::stability`]).
+/// Check a problem's body and the body's initial state (empty or one finite value per node).
+fn check_body(problem: &Problem, n: usize) -> Result<()> {
+    let Some(body) = &problem.body else {
+        if !(problem.body_x0.is_empty() && problem.body_v0.is_empty()) {
+            return Err(Error::InvalidParameter {
+                name: "body_x0",
+                value: problem.body_x0.len() as f64,
+                allowed: "empty without a body",
+            });
+        }
+        return Ok(());
+    };
+    body.validate(n, problem.node_length)?;
+    for (name, state) in [("body_x0", &problem.body_x0), ("body_v0", &problem.body_v0)] {
+        if !state.is_empty() {
+            check_finite_slice(name, state, n)?;
+        }
+    }
+    Ok(())
+}
+
+/// The two-layer model of a problem with a body.
+pub(crate) fn two_layer(problem: &Problem, body: &Body) -> Result<TwoLayer> {
+    TwoLayer::new(&problem.lip, body, &problem.radius, problem.node_length)
+}
+
+/// The RK4 stability estimate for a problem (see [`crate::dynamics::stability`]; with a
+/// body, [`TwoLayer::rk4_limit`]).
 pub fn stability_limit(problem: &Problem) -> Result<StabilityLimit> {
     let n = problem.radius.len().max(1);
     let chain = Chain::new(&problem.lip, n, problem.node_length)?;
     problem.normal_force.validate(problem.radius.len())?;
+    if let Some(body) = &problem.body {
+        let tl = two_layer(problem, body)?;
+        let n_max = problem.normal_force.max_per_node(problem.radius.len());
+        return Ok(tl.rk4_limit(&problem.friction, &n_max));
+    }
     Ok(rk4_limit(
         &chain,
         &problem.friction,
@@ -685,6 +814,9 @@ fn run_prepared(p: &Prepared<'_>, out: Output<'_>) -> Result<RunStats> {
 }
 
 fn run_sink(p: &Prepared<'_>, sink: &mut Sink<'_>) -> Result<RunStats> {
+    if let Some(body) = p.body {
+        return run_two_layer(p, body, sink);
+    }
     let (steps, rejected) = match p.method {
         Method::Rk4 => {
             let limit = rk4_limit(&p.chain, &p.problem.friction, p.problem.normal_force.max());
@@ -698,6 +830,32 @@ fn run_sink(p: &Prepared<'_>, sink: &mut Sink<'_>) -> Result<RunStats> {
         steps,
         rejected,
         isa: p.isa,
+        body_modes: 0,
+    })
+}
+
+fn run_two_layer(p: &Prepared<'_>, body: &Body, sink: &mut Sink<'_>) -> Result<RunStats> {
+    let tl = two_layer(p.problem, body)?;
+    let (steps, rejected) = match p.method {
+        Method::Rk4 => {
+            let n_max = p.problem.normal_force.max_per_node(tl.model.n);
+            check_rk4_step(p.dt, &tl.rk4_limit(&p.problem.friction, &n_max))?;
+            (rk4_two_layer::run(p, &tl, sink)?, 0)
+        }
+        Method::Dopri5 => {
+            return Err(Error::InvalidParameter {
+                name: "method",
+                value: 1.0,
+                allowed: "rk4 for a run with a body (dopri5 comes next)",
+            })
+        }
+    };
+    Ok(RunStats {
+        samples: sink.rows(),
+        steps,
+        rejected,
+        isa: p.isa,
+        body_modes: tl.modes(),
     })
 }
 
@@ -757,6 +915,9 @@ pub fn simulate(problem: &Problem, options: &Options) -> Result<Trajectory> {
     } else {
         None
     };
+    let body_cells = if p.body.is_some() { rows * cols } else { 0 };
+    check_samples("body samples (x, v)", body_cells, 1, 2, 0)?;
+    let (mut body_x, mut body_v) = (reserve(body_cells)?, reserve(body_cells)?);
     let stats = {
         let mut sink = Sink::from_bufs(
             &p,
@@ -766,6 +927,9 @@ pub fn simulate(problem: &Problem, options: &Options) -> Result<Trajectory> {
             e.as_mut()
                 .map(|[w, d, s]| [Buf::Grow(w), Buf::Grow(d), Buf::Grow(s)]),
         );
+        if p.body.is_some() {
+            sink.body = [Some(Buf::Grow(&mut body_x)), Some(Buf::Grow(&mut body_v))];
+        }
         run_sink(&p, &mut sink)?
     };
     let energy = e.map(|[friction_work, dissipated, stored]| EnergyBalance {
@@ -779,6 +943,9 @@ pub fn simulate(problem: &Problem, options: &Options) -> Result<Trajectory> {
         x,
         v,
         energy,
+        body_x,
+        body_v,
+        body_modes: stats.body_modes,
         steps: stats.steps,
         rejected: stats.rejected,
         isa: stats.isa,

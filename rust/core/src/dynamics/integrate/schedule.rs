@@ -182,6 +182,51 @@ impl NormalForce {
         }
     }
 
+    /// Write `inv_mass[i] * N_i(t)` into `out` (length n): the force per unit mass of nodes
+    /// of different masses.
+    pub(crate) fn eval_per_node(&self, t: f64, inv_mass: &[f64], out: &mut [f64]) {
+        let n = out.len();
+        match self {
+            NormalForce::Constant(f) => {
+                for ((o, &fi), &s) in out.iter_mut().zip(f).zip(inv_mass) {
+                    *o = s * fi;
+                }
+            }
+            NormalForce::Table { times, forces } => {
+                let (i, w) = locate(times, t);
+                let row0 = &forces[i * n..(i + 1) * n];
+                let row1 = if w == 0.0 {
+                    row0
+                } else {
+                    &forces[(i + 1) * n..(i + 2) * n]
+                };
+                for (((o, &f0), &f1), &s) in out.iter_mut().zip(row0).zip(row1).zip(inv_mass) {
+                    *o = if w == 0.0 {
+                        s * f0
+                    } else {
+                        s * (f0 + w * (f1 - f0))
+                    };
+                }
+            }
+        }
+    }
+
+    /// The largest force on each node over the table's times (N).
+    pub fn max_per_node(&self, n: usize) -> Vec<f64> {
+        match self {
+            NormalForce::Constant(f) => f.clone(),
+            NormalForce::Table { forces, .. } => {
+                let mut m = vec![0.0_f64; n];
+                for row in forces.chunks_exact(n.max(1)) {
+                    for (m, &f) in m.iter_mut().zip(row) {
+                        *m = m.max(f);
+                    }
+                }
+                m
+            }
+        }
+    }
+
     /// Write `scale * N_i(t)` into `out` (length n).
     pub(crate) fn eval_into(&self, t: f64, scale: f64, out: &mut [f64]) {
         let n = out.len();

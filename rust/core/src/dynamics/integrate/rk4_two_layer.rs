@@ -1,0 +1,506 @@
+//! Fixed-step classic RK4 of the two-layer blade ([`crate::dynamics::two_layer`]), fused as
+//! the chain's ([`super::rk4`]): each of the four passes evaluates one stage over the lip nodes
+//! one SIMD vector at a time (friction, lip springs and dampers, the body's pull `Phi u`, and
+//! the body force `Phi^T h` into stripes) and writes the next stage's lip state and the running
+//! sums in the same sweep; the body's modal coordinates follow with the same RK4 weights. No
+//! allocation per step; compiled per instruction set, the same bits on every one.
+use crate::cancel;
+use crate::dynamics::chain::{cut, for_vectors, ld, padded_len, st, NodeBuf};
+use crate::dynamics::friction::{with_kernel, Mu};
+use crate::dynamics::two_layer::{lip_vector, take_force, StageView, TwoLayer};
+use crate::error::Result;
+use crate::kernels::isa::dispatch_kernel;
+use crate::kernels::lanes::Lanes;
+
+use super::rk4::all_finite;
+use super::{non_finite_error, poll_block, Prepared, Sink};
+
+/// The lip's work arrays (padded): two stage states, the stage sums, and (energy) the stage
+/// power sums and the per-node work and dissipation (per unit lip mass).
+pub(crate) struct LipBufs {
+    xa: NodeBuf,
+    va: NodeBuf,
+    xb: NodeBuf,
+    vb: NodeBuf,
+    ax: NodeBuf,
+    av: NodeBuf,
+    pw: NodeBuf,
+    pd: NodeBuf,
+    wf: NodeBuf,
+    wd: NodeBuf,
+}
+
+/// The body's: two modal stage states, their sums, the body force and accelerations, the
+/// pull, the stripes; and (energy) the stage sum of the modal damping power and its integral.
+pub(crate) struct ModalBufs {
+    qa: Vec<f64>,
+    pa: Vec<f64>,
+    qb: Vec<f64>,
+    pb: Vec<f64>,
+    sq: Vec<f64>,
+    sp: Vec<f64>,
+    force: Vec<f64>,
+    pdot: Vec<f64>,
+    u: Vec<f64>,
+    acc: Vec<f64>,
+    power: f64,
+    work: f64,
+}
+
+/// Every work buffer of a two-layer run (allocated once).
+pub(crate) struct Buffers {
+    lip: LipBufs,
+    body: ModalBufs,
+}
+
+impl Buffers {
+    pub(crate) fn new(n: usize, modes: usize) -> Buffers {
+        let z = || NodeBuf::zeros(n);
+        let m = || vec![0.0; modes];
+        Buffers {
+            lip: LipBufs {
+                xa: z(),
+                va: z(),
+                xb: z(),
+                vb: z(),
+                ax: z(),
+                av: z(),
+                pw: z(),
+                pd: z(),
+                wf: z(),
+                wd: z(),
+            },
+            body: ModalBufs {
+                qa: m(),
+                pa: m(),
+                qb: m(),
+                pb: m(),
+                sq: m(),
+                sp: m(),
+                force: m(),
+                pdot: m(),
+                u: m(),
+                acc: vec![0.0; 8 * modes],
+                power: 0.0,
+                work: 0.0,
+            },
+        }
+    }
+
+    /// Work done by friction and dissipated by every damper so far (J).
+    pub(crate) fn energy(&self, tl: &TwoLayer) -> (f64, f64) {
+        let n = tl.n;
+        let m = &tl.model.lip_mass;
+        let sum = |a: &NodeBuf| -> f64 { a.nodes(n).iter().zip(m).map(|(w, m)| w * m).sum() };
+        (sum(&self.lip.wf), sum(&self.lip.wd) + self.body.work)
+    }
+}
+
+/// The lip and modal body state of a run.
+pub(crate) struct State {
+    pub x: NodeBuf,
+    pub v: NodeBuf,
+    pub q: Vec<f64>,
+    pub p: Vec<f64>,
+}
+
+/// Stage 1 over the lip: accelerations at `(x, v)`; next stage `(x + hc v, v + hc a)`; the
+/// sums start.
+#[inline(always)]
+fn pass1<V: Lanes, M: Mu, const E: bool>(
+    law: &M,
+    s: &StageView<'_>,
+    hc: f64,
+    b: &mut LipBufs,
+    acc: &mut [f64],
+) {
+    let n = s.tl.n;
+    let (x, v) = (s.x, s.v);
+    let (xn, vn) = (b.xa.all_mut(), b.va.all_mut());
+    let (ax, av) = (b.ax.all_mut(), b.av.all_mut());
+    let (pw, pd) = (b.pw.all_mut(), b.pd.all_mut());
+    cut!(n => x, v; xn, vn, ax, av, pw, pd);
+    let h = V::splat(hc);
+    macro_rules! body {
+        ($j:expr) => {{
+            let j = $j;
+            // SAFETY: `s`'s arrays are padded for n nodes and `acc` holds 8 per mode.
+            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, acc) };
+            let (xi, vi) = (ld!(V, x, j), ld!(V, v, j));
+            st!(V, h.fma(vi, xi), xn, j);
+            st!(V, h.fma(lv.a, vi), vn, j);
+            st!(V, vi, ax, j);
+            st!(V, lv.a, av, j);
+            if E {
+                st!(V, lv.power_friction, pw, j);
+                st!(V, lv.power_damping, pd, j);
+            }
+        }};
+    }
+    for_vectors!(V, n, body);
+}
+
+/// The running sums of a step (mutable borrows of [`LipBufs`]' sum arrays).
+struct Sums<'a> {
+    ax: &'a mut [f64],
+    av: &'a mut [f64],
+    pw: &'a mut [f64],
+    pd: &'a mut [f64],
+}
+
+/// Stages 2 and 3 over the lip: accelerations at the stage `(s.x, s.v)`; next stage
+/// `(x + hc vs, v + hc a)` into `(xn, vn)`; sums `+= 2 (vs, a)`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pass23<V: Lanes, M: Mu, const E: bool>(
+    law: &M,
+    s: &StageView<'_>,
+    hc: f64,
+    x: &[f64],
+    v: &[f64],
+    xn: &mut [f64],
+    vn: &mut [f64],
+    sums: &mut Sums<'_>,
+    acc: &mut [f64],
+) {
+    let n = s.tl.n;
+    let vs = s.v;
+    let Sums { ax, av, pw, pd } = sums;
+    let (ax, av, pw, pd): (&mut [f64], &mut [f64], &mut [f64], &mut [f64]) = (ax, av, pw, pd);
+    cut!(n => x, v, vs; xn, vn, ax, av, pw, pd);
+    let h = V::splat(hc);
+    let two = V::splat(2.0);
+    macro_rules! body {
+        ($j:expr) => {{
+            let j = $j;
+            // SAFETY: as in pass1.
+            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, acc) };
+            let vsi = ld!(V, vs, j);
+            st!(V, h.fma(vsi, ld!(V, x, j)), xn, j);
+            st!(V, h.fma(lv.a, ld!(V, v, j)), vn, j);
+            st!(V, two.fma(vsi, ld!(V, ax, j)), ax, j);
+            st!(V, two.fma(lv.a, ld!(V, av, j)), av, j);
+            if E {
+                st!(V, two.fma(lv.power_friction, ld!(V, pw, j)), pw, j);
+                st!(V, two.fma(lv.power_damping, ld!(V, pd, j)), pd, j);
+            }
+        }};
+    }
+    for_vectors!(V, n, body);
+}
+
+/// Stage 4 over the lip: accelerations at the stage `(s.x, s.v)`; `x += h6 (ax + vs)`,
+/// `v += h6 (av + a)`, the work likewise. Returns whether every new lane is finite.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pass4<V: Lanes, M: Mu, const E: bool>(
+    law: &M,
+    s: &StageView<'_>,
+    h6: f64,
+    x: &mut [f64],
+    v: &mut [f64],
+    [ax, av, pw, pd]: [&[f64]; 4],
+    [wf, wd]: [&mut [f64]; 2],
+    acc: &mut [f64],
+) -> bool {
+    let n = s.tl.n;
+    let vs = s.v;
+    cut!(n => vs, ax, av, pw, pd; x, v, wf, wd);
+    let h = V::splat(h6);
+    let zero = V::splat(0.0);
+    let mut bad = zero;
+    macro_rules! body {
+        ($j:expr) => {{
+            let j = $j;
+            // SAFETY: as in pass1.
+            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, acc) };
+            let vsi = ld!(V, vs, j);
+            let xnew = h.fma(ld!(V, ax, j).add(vsi), ld!(V, x, j));
+            let vnew = h.fma(ld!(V, av, j).add(lv.a), ld!(V, v, j));
+            st!(V, xnew, x, j);
+            st!(V, vnew, v, j);
+            bad = vnew.fma(zero, xnew.fma(zero, bad));
+            if E {
+                let f = lv.power_friction.add(ld!(V, pw, j));
+                st!(V, h.fma(f, ld!(V, wf, j)), wf, j);
+                let d = lv.power_damping.add(ld!(V, pd, j));
+                st!(V, h.fma(d, ld!(V, wd, j)), wd, j);
+            }
+        }};
+    }
+    for_vectors!(V, n, body);
+    !bad.any_nan()
+}
+
+/// `out = base + hc rate` over the modes.
+fn advance(base: &[f64], hc: f64, rate: &[f64], out: &mut [f64]) {
+    for ((o, &b), &r) in out.iter_mut().zip(base).zip(rate) {
+        *o = hc.mul_add(r, b);
+    }
+}
+
+/// One RK4 step of size `h`: `omega` and the padded per-lip-mass forces `nm` at `t`,
+/// `t + h/2`, `t + h`. Returns whether the new state is finite.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn step_kernel<V: Lanes, M: Mu, const E: bool>(
+    law: &M,
+    tl: &TwoLayer,
+    h: f64,
+    omega: [f64; 3],
+    nm: [&[f64]; 3],
+    state: &mut State,
+    b: &mut Buffers,
+) -> bool {
+    let (h2, h6) = (0.5 * h, h / 6.0);
+    let len = padded_len(tl.n);
+    let Buffers { lip, body: mb } = b;
+    let body = &tl.body;
+    // Stage 1 at the state.
+    tl.pull(&state.q, &state.p, &mut mb.u);
+    let s = StageView {
+        tl,
+        omega: omega[0],
+        nm: nm[0],
+        x: &state.x.all()[..len],
+        v: &state.v.all()[..len],
+        u: &mb.u,
+        p: &state.p,
+    };
+    pass1::<V, M, E>(law, &s, h2, lip, &mut mb.acc);
+    take_force(&mut mb.acc, &mut mb.force);
+    body.accel(&mb.force, &state.q, &state.p, &mut mb.pdot);
+    advance(&state.q, h2, &state.p, &mut mb.qa);
+    advance(&state.p, h2, &mb.pdot, &mut mb.pa);
+    mb.sq.copy_from_slice(&state.p);
+    mb.sp.copy_from_slice(&mb.pdot);
+    if E {
+        mb.power = body.damping_power(&state.p);
+    }
+    // Stages 2 (from a into b) and 3 (from b into a).
+    for (hc, from_a) in [(h2, true), (h, false)] {
+        let LipBufs {
+            xa,
+            va,
+            xb,
+            vb,
+            ax,
+            av,
+            pw,
+            pd,
+            ..
+        } = lip;
+        let (qs, ps, qn, pn) = if from_a {
+            (&mb.qa, &mb.pa, &mut mb.qb, &mut mb.pb)
+        } else {
+            (&mb.qb, &mb.pb, &mut mb.qa, &mut mb.pa)
+        };
+        let ((xs, vs), (xn, vn)) = if from_a {
+            ((&*xa, &*va), (xb, vb))
+        } else {
+            ((&*xb, &*vb), (xa, va))
+        };
+        tl.pull(qs, ps, &mut mb.u);
+        let s = StageView {
+            tl,
+            omega: omega[1],
+            nm: nm[1],
+            x: &xs.all()[..len],
+            v: &vs.all()[..len],
+            u: &mb.u,
+            p: ps,
+        };
+        let mut sums = Sums {
+            ax: ax.all_mut(),
+            av: av.all_mut(),
+            pw: pw.all_mut(),
+            pd: pd.all_mut(),
+        };
+        pass23::<V, M, E>(
+            law,
+            &s,
+            hc,
+            state.x.all(),
+            state.v.all(),
+            xn.all_mut(),
+            vn.all_mut(),
+            &mut sums,
+            &mut mb.acc,
+        );
+        take_force(&mut mb.acc, &mut mb.force);
+        body.accel(&mb.force, qs, ps, &mut mb.pdot);
+        advance(&state.q, hc, ps, qn);
+        advance(&state.p, hc, &mb.pdot, pn);
+        for k in 0..body.count() {
+            mb.sq[k] = 2.0_f64.mul_add(ps[k], mb.sq[k]);
+            mb.sp[k] = 2.0_f64.mul_add(mb.pdot[k], mb.sp[k]);
+        }
+        if E {
+            mb.power = 2.0_f64.mul_add(body.damping_power(ps), mb.power);
+        }
+    }
+    // Stage 4 at a.
+    tl.pull(&mb.qa, &mb.pa, &mut mb.u);
+    let finite = {
+        let LipBufs {
+            xa,
+            va,
+            ax,
+            av,
+            pw,
+            pd,
+            wf,
+            wd,
+            ..
+        } = lip;
+        let s = StageView {
+            tl,
+            omega: omega[2],
+            nm: nm[2],
+            x: &xa.all()[..len],
+            v: &va.all()[..len],
+            u: &mb.u,
+            p: &mb.pa,
+        };
+        pass4::<V, M, E>(
+            law,
+            &s,
+            h6,
+            state.x.all_mut(),
+            state.v.all_mut(),
+            [ax.all(), av.all(), pw.all(), pd.all()],
+            [wf.all_mut(), wd.all_mut()],
+            &mut mb.acc,
+        )
+    };
+    take_force(&mut mb.acc, &mut mb.force);
+    body.accel(&mb.force, &mb.qa, &mb.pa, &mut mb.pdot);
+    for k in 0..body.count() {
+        state.q[k] = h6.mul_add(mb.sq[k] + mb.pa[k], state.q[k]);
+        state.p[k] = h6.mul_add(mb.sp[k] + mb.pdot[k], state.p[k]);
+    }
+    if E {
+        let total = mb.power + body.damping_power(&mb.pa);
+        mb.work = h6.mul_add(total, mb.work);
+    }
+    // Ghost and phantom lanes stay exactly zero (zero coefficients): `finite` is the nodes'.
+    finite && all_finite(&state.q) && all_finite(&state.p)
+}
+
+dispatch_kernel! {
+    pub(crate) fn step<M: Mu; const E: bool>(
+        law: &M, tl: &TwoLayer, h: f64, omega: [f64; 3], nm: [&[f64]; 3],
+        state: &mut State, b: &mut Buffers
+    ) -> bool => step_kernel
+}
+
+impl State {
+    /// The lip at `(x0, v0)` and the body at the modal projection of `(y0, w0)` (node values;
+    /// empty: at rest).
+    pub(crate) fn new(tl: &TwoLayer, x0: &[f64], v0: &[f64], y0: &[f64], w0: &[f64]) -> State {
+        let nb = tl.modes();
+        let modal = |y: &[f64]| -> Vec<f64> {
+            if y.is_empty() {
+                vec![0.0; nb]
+            } else {
+                tl.body.project(&tl.model.body_mass, y)
+            }
+        };
+        State {
+            x: NodeBuf::from_nodes(x0),
+            v: NodeBuf::from_nodes(v0),
+            q: modal(y0),
+            p: modal(w0),
+        }
+    }
+}
+
+impl State {
+    /// The error of a state that is not finite: the lip's lowest bad node, else the body's
+    /// lowest bad mode.
+    pub(crate) fn non_finite_error(&self, t: f64, n: usize) -> crate::error::Error {
+        let (x, v) = (self.x.nodes(n), self.v.nodes(n));
+        if all_finite(x) && all_finite(v) {
+            let all = self.q.iter().chain(&self.p);
+            if let Some((mode, &value)) = all.enumerate().find(|(_, a)| !a.is_finite()) {
+                return crate::error::Error::NonFinite {
+                    t,
+                    node: mode % self.q.len().max(1),
+                    quantity: "body modal coordinate",
+                    value,
+                };
+            }
+        }
+        non_finite_error(t, x, v)
+    }
+}
+
+/// Run the whole grid; returns the number of steps.
+pub(super) fn run(p: &Prepared<'_>, tl: &TwoLayer, sink: &mut Sink<'_>) -> Result<usize> {
+    with_kernel!(p.problem.friction, k => {
+        if p.energy {
+            run_law::<_, true>(p, tl, k, sink)
+        } else {
+            run_law::<_, false>(p, tl, k, sink)
+        }
+    })
+}
+
+fn run_law<M: Mu, const E: bool>(
+    p: &Prepared<'_>,
+    tl: &TwoLayer,
+    law: &M,
+    sink: &mut Sink<'_>,
+) -> Result<usize> {
+    let prob = p.problem;
+    let n = tl.n;
+    let h = p.dt;
+    let mut state = State::new(tl, &prob.x0, &prob.v0, &prob.body_x0, &prob.body_v0);
+    let mut b = Buffers::new(n, tl.modes());
+    let constant = prob.normal_force.is_constant();
+    let [mut nm0, mut nmh, mut nm1] = [(); 3].map(|_| NodeBuf::zeros(n));
+    let forces_at = |t: f64, out: &mut NodeBuf| {
+        prob.normal_force
+            .eval_per_node(t, &tl.inv_mass, out.nodes_mut(n))
+    };
+    forces_at(0.0, &mut nm0);
+    let energy = |b: &Buffers| if E { b.energy(tl) } else { (0.0, 0.0) };
+    sink.push_two_layer(tl, 0.0, &state, (0.0, 0.0));
+    let total = p.samples * p.stride;
+    let block = poll_block(n);
+    let (mut until_poll, mut until_sample) = (0usize, p.stride);
+    let mut om0 = prob.omega.at(0.0);
+    for k in 0..total {
+        if until_poll == 0 {
+            cancel::poll(p.cancel, "simulate (rk4 steps)", k as u64, total as u64)?;
+            until_poll = block;
+        }
+        until_poll -= 1;
+        let t = k as f64 * h;
+        let (th, t1) = (t + 0.5 * h, (k + 1) as f64 * h);
+        let omega = [om0, prob.omega.at(th), prob.omega.at(t1)];
+        if !constant {
+            forces_at(th, &mut nmh);
+            forces_at(t1, &mut nm1);
+        }
+        let nm = if constant {
+            [nm0.all(), nm0.all(), nm0.all()]
+        } else {
+            [nm0.all(), nmh.all(), nm1.all()]
+        };
+        if !step::<M, E>(p.isa, law, tl, h, omega, nm, &mut state, &mut b) {
+            return Err(state.non_finite_error(t1, n));
+        }
+        if !constant {
+            std::mem::swap(&mut nm0, &mut nm1);
+        }
+        om0 = omega[2];
+        until_sample -= 1;
+        if until_sample == 0 {
+            until_sample = p.stride;
+            let ts = p.sample_time((k + 1) / p.stride);
+            sink.push_two_layer(tl, ts, &state, energy(&b));
+        }
+    }
+    Ok(total)
+}

@@ -1,0 +1,415 @@
+//! The two-layer blade ([`crate::dynamics::body`]) as the integrators see it: the lip tip
+//! `x` at every node, the body in its kept undamped modes `y = Phi q` ([`ModalBody`]), and
+//! the right-hand side one SIMD vector of lip nodes at a time, beside the chain's
+//! ([`crate::dynamics::chain::node_accel`]).
+//!
+//! Per lip node (per unit lip mass `m_l w_i`), with `g_i = (Phi u)_i`, `u = (k_l q + c_l q') / m_l`
+//! (the body's pull through the tie):
+//! `x_i'' = mu(V_i - x_i') N_i / (m_l w_i) - (k0_i x_i - kn_i (x_{i-1} + x_{i+1}))
+//!          - (c0_i x_i' - cn_i (x'_{i-1} + x'_{i+1})) + g_i`,
+//! `k0_i = k_l / m_l + deg_i kn_i`, `kn_i = (k_c / ds) / (m_l w_i)` (and the same for damping).
+//! Per mode: `q'' = Phi^T h - K_q q - D_q q'` with `h_i = w_i (k_l x_i + c_l x_i')`,
+//! `K_q = diag(omega^2) + Phi^T diag(k_l w) Phi`, `D_q = Phi^T diag(c_b w + C_a a + c_l w) Phi`.
+//!
+//! The lip nodes' arrays are padded as the chain's ([`crate::dynamics::chain::PAD`]), every
+//! per-node coefficient zero on the ghosts and phantoms, so those slots stay exactly zero and
+//! the ends need no special case. The projection `Phi^T h` is summed in eight stripes by node
+//! index mod 8 ([`crate::kernels::lanes::Stripes`]' rule), so every instruction set gives the
+//! same bits.
+use crate::dynamics::body::modal::{Keep, Modes};
+use crate::dynamics::body::{Body, TwoLayerModel};
+use crate::dynamics::chain::{LipParams, NodeBuf};
+use crate::dynamics::friction::{FrictionLaw, Mu};
+use crate::dynamics::stability::{
+    StabilityLimit, LIGHT_DAMPING, RK4_LEFT_RADIUS, RK4_LIGHT_RADIUS, RK4_REAL_RADIUS,
+};
+use crate::error::Result;
+use crate::kernels::lanes::Lanes;
+
+/// The body in its kept modes, with the reduced tie and damping matrices.
+#[derive(Debug, Clone)]
+pub struct ModalBody {
+    /// The kept modes (mass-normalised shapes, unpadded).
+    pub modes: Modes,
+    /// The shapes as padded node arrays (zero on ghosts and phantoms).
+    pub(crate) phi: Vec<NodeBuf>,
+    /// `K_q` row-major (count x count), 1/s^2.
+    pub kq: Vec<f64>,
+    /// `D_q` row-major, 1/s.
+    pub dq: Vec<f64>,
+    /// Largest |shape| of each mode (m per unit modal coordinate): the nodal size of a modal
+    /// error, for dopri5's norm.
+    pub peak: Vec<f64>,
+}
+
+impl ModalBody {
+    /// Modes of `model`'s body up to `cutoff` Hz, and the reduced matrices.
+    pub fn new(model: &TwoLayerModel, cutoff: f64) -> Result<ModalBody> {
+        let w_cut = 2.0 * std::f64::consts::PI * cutoff;
+        let keep = if cutoff.is_finite() {
+            Keep::Below(w_cut * w_cut)
+        } else {
+            Keep::Below(f64::INFINITY)
+        };
+        let modes = model.body_modes(&model.body_mass, keep)?;
+        let nb = modes.count();
+        let n = model.n;
+        let project = |diag: &dyn Fn(usize) -> f64| -> Vec<f64> {
+            let mut out = vec![0.0; nb * nb];
+            for k in 0..nb {
+                for l in k..nb {
+                    let (a, b) = (modes.shape(k), modes.shape(l));
+                    let v: f64 = (0..n).map(|i| a[i] * diag(i) * b[i]).sum();
+                    out[k * nb + l] = v;
+                    out[l * nb + k] = v;
+                }
+            }
+            out
+        };
+        let mut kq = project(&|i| model.tie_k[i]);
+        for (k, w2) in modes.omega2.iter().enumerate() {
+            kq[k * nb + k] += w2;
+        }
+        let dq = project(&|i| model.body_c[i] + model.tie_c[i]);
+        let phi = (0..nb)
+            .map(|k| NodeBuf::from_nodes(modes.shape(k)))
+            .collect();
+        let peak = (0..nb)
+            .map(|k| modes.shape(k).iter().fold(0.0_f64, |m, v| m.max(v.abs())))
+            .collect();
+        Ok(ModalBody {
+            modes,
+            phi,
+            kq,
+            dq,
+            peak,
+        })
+    }
+
+    /// Number of kept modes.
+    pub fn count(&self) -> usize {
+        self.modes.count()
+    }
+
+    /// Modal coordinates of a nodal body state `y` (mass-weighted projection
+    /// `q = Phi^T M y`; exact for a state in the kept modes).
+    pub fn project(&self, body_mass: &[f64], y: &[f64]) -> Vec<f64> {
+        (0..self.count())
+            .map(|k| {
+                let s = self.modes.shape(k);
+                (0..y.len()).map(|i| s[i] * body_mass[i] * y[i]).sum()
+            })
+            .collect()
+    }
+
+    /// The nodal values `Phi q` at the nodes `nodes` into `out`.
+    pub fn nodal_at(&self, q: &[f64], nodes: &[usize], out: &mut [f64]) {
+        for (o, &i) in out.iter_mut().zip(nodes) {
+            let mut s = 0.0;
+            for (k, &qk) in q.iter().enumerate() {
+                s += self.modes.shape(k)[i] * qk;
+            }
+            *o = s;
+        }
+    }
+
+    /// The modal accelerations `Q - K_q q - D_q p` into `out` (the same order on every path).
+    pub fn accel(&self, force: &[f64], q: &[f64], p: &[f64], out: &mut [f64]) {
+        let nb = self.count();
+        for k in 0..nb {
+            let (kr, dr) = (
+                &self.kq[k * nb..(k + 1) * nb],
+                &self.dq[k * nb..(k + 1) * nb],
+            );
+            let mut s = 0.0;
+            for l in 0..nb {
+                s += kr[l] * q[l] + dr[l] * p[l];
+            }
+            out[k] = force[k] - s;
+        }
+    }
+
+    /// The power of the body's dampers and the tie's body side `p^T D_q p` (W).
+    pub fn damping_power(&self, p: &[f64]) -> f64 {
+        let nb = self.count();
+        let mut s = 0.0;
+        for k in 0..nb {
+            let mut r = 0.0;
+            for l in 0..nb {
+                r += self.dq[k * nb + l] * p[l];
+            }
+            s += p[k] * r;
+        }
+        s
+    }
+}
+
+/// Everything the two-layer kernels read: padded per-node lip coefficients (per unit lip
+/// mass), the modal body, and the model they come from.
+#[derive(Debug, Clone)]
+pub struct TwoLayer {
+    /// The discretised model.
+    pub model: TwoLayerModel,
+    /// The body in its kept modes.
+    pub body: ModalBody,
+    pub(crate) n: usize,
+    pub(crate) r: NodeBuf,
+    /// `1 / (m_l w_i)`.
+    pub(crate) inv_mass: Vec<f64>,
+    pub(crate) k0: NodeBuf,
+    pub(crate) kn: NodeBuf,
+    pub(crate) c0: NodeBuf,
+    pub(crate) cn: NodeBuf,
+    /// `w_i k_l` and `w_i c_l`: the tie's pull on the body per unit lip displacement / speed.
+    pub(crate) wk: NodeBuf,
+    pub(crate) wc: NodeBuf,
+    /// `k_l / m_l`, `c_l / m_l` (1/s^2, 1/s).
+    pub(crate) kl: f64,
+    pub(crate) cl: f64,
+}
+
+impl TwoLayer {
+    /// The lip `lip` on `body` at nodes of radius `radius` spaced `ds`.
+    pub fn new(lip: &LipParams, body: &Body, radius: &[f64], ds: f64) -> Result<TwoLayer> {
+        let n = radius.len();
+        let model = TwoLayerModel::new(lip, body, n, ds)?;
+        let modal = ModalBody::new(&model, body.mode_cutoff)?;
+        let inv_mass: Vec<f64> = model.lip_mass.iter().map(|m| 1.0 / m).collect();
+        let per_node =
+            |f: &dyn Fn(usize) -> f64| NodeBuf::from_nodes(&(0..n).map(f).collect::<Vec<f64>>());
+        let (kl, cl) = (lip.stiffness / lip.mass, lip.damping / lip.mass);
+        Ok(TwoLayer {
+            k0: per_node(&|i| kl + model.degree(i) * model.kc * inv_mass[i]),
+            kn: per_node(&|i| if n > 1 { model.kc * inv_mass[i] } else { 0.0 }),
+            c0: per_node(&|i| cl + model.degree(i) * model.cc * inv_mass[i]),
+            cn: per_node(&|i| if n > 1 { model.cc * inv_mass[i] } else { 0.0 }),
+            wk: per_node(&|i| model.weights[i] * lip.stiffness),
+            wc: per_node(&|i| model.weights[i] * lip.damping),
+            r: NodeBuf::from_nodes(radius),
+            n,
+            inv_mass,
+            kl,
+            cl,
+            body: modal,
+            model,
+        })
+    }
+
+    /// Number of kept body modes.
+    pub fn modes(&self) -> usize {
+        self.body.count()
+    }
+
+    /// `u = (k_l q + c_l p) / m_l` (the tie's pull on the lip, in modal coordinates).
+    pub(crate) fn pull(&self, q: &[f64], p: &[f64], u: &mut [f64]) {
+        for ((u, &q), &p) in u.iter_mut().zip(q).zip(p) {
+            *u = self.kl * q + self.cl * p;
+        }
+    }
+
+    /// The kinetic plus elastic energy (J) of lip state `(x, v)` (node values) and modal body
+    /// state `(q, p)`.
+    pub fn stored_energy(&self, x: &[f64], v: &[f64], q: &[f64], p: &[f64]) -> f64 {
+        let all: Vec<usize> = (0..self.n).collect();
+        let (mut y, mut vy) = (vec![0.0; self.n], vec![0.0; self.n]);
+        self.body.nodal_at(q, &all, &mut y);
+        self.body.nodal_at(p, &all, &mut vy);
+        self.model.stored_energy(x, v, &y, &vy)
+    }
+
+    /// The RK4 stability estimate for normal forces up to `n_max[i]` on node `i` (N).
+    pub fn rk4_limit(&self, law: &FrictionLaw, n_max: &[f64]) -> StabilityLimit {
+        let g = self.gershgorin(law, n_max);
+        let omega_max = g.kappa_hi.max(0.0).sqrt();
+        let rate = g.delta_lo.abs().max(g.delta_hi.abs());
+        let zeta_max = if g.kappa_lo > 0.0 {
+            g.delta_hi / (2.0 * g.kappa_lo.sqrt())
+        } else {
+            f64::INFINITY
+        };
+        let radius = if zeta_max <= LIGHT_DAMPING {
+            RK4_LIGHT_RADIUS
+        } else {
+            RK4_LEFT_RADIUS
+        };
+        let dt_osc = radius / omega_max;
+        let dt_real = if rate > 0.0 {
+            RK4_REAL_RADIUS / rate
+        } else {
+            f64::INFINITY
+        };
+        StabilityLimit {
+            dt_max: dt_osc.min(dt_real),
+            omega_max,
+            rate,
+            zeta_max,
+        }
+    }
+
+    /// Gershgorin bounds of the mass-scaled stiffness and damping (with the friction slope's
+    /// range on the lip) of the reduced system: lip nodes (mass `m_l w_i`) and modes (mass 1).
+    /// As for the chain ([`crate::dynamics::stability`]), every eigenvalue solves
+    /// `lambda^2 + delta lambda + kappa = 0` with `kappa`, `delta` in these ranges.
+    fn gershgorin(&self, law: &FrictionLaw, n_max: &[f64]) -> Bounds {
+        let (m, nb, n) = (&self.model, self.modes(), self.n);
+        let (s_lo, s_hi) = law.slope_bounds();
+        let mut b = Bounds::default();
+        let sqm: Vec<f64> = m.lip_mass.iter().map(|v| v.sqrt()).collect();
+        // Row sums of |tie x mode| couplings, per lip node and per mode.
+        let mut tie_k_mode = vec![0.0; nb];
+        let mut tie_c_mode = vec![0.0; nb];
+        for i in 0..n {
+            let (mut rk, mut rc) = (0.0, 0.0);
+            for k in 0..nb {
+                let phi = self.body.modes.shape(k)[i].abs() / sqm[i];
+                rk += m.tie_k[i] * phi;
+                rc += m.tie_c[i] * phi;
+                tie_k_mode[k] += m.tie_k[i] * phi;
+                tie_c_mode[k] += m.tie_c[i] * phi;
+            }
+            let nbr = |c: f64| -> f64 {
+                [i.checked_sub(1), (i + 1 < n).then_some(i + 1)]
+                    .into_iter()
+                    .flatten()
+                    .map(|j| c / (sqm[i] * sqm[j]))
+                    .sum()
+            };
+            let kd = (m.tie_k[i] + m.degree(i) * m.kc) / m.lip_mass[i];
+            let cd = (m.tie_c[i] + m.degree(i) * m.cc) / m.lip_mass[i];
+            let fr = n_max[i] / m.lip_mass[i];
+            let (ko, co) = (nbr(m.kc) + rk, nbr(m.cc) + rc);
+            b.include(
+                kd - ko,
+                kd + ko,
+                cd + (s_lo * fr).min(0.0) - co,
+                cd + (s_hi * fr).max(0.0) + co,
+            );
+        }
+        for k in 0..nb {
+            let row = |a: &[f64]| -> (f64, f64) {
+                let off: f64 = (0..nb)
+                    .filter(|&l| l != k)
+                    .map(|l| a[k * nb + l].abs())
+                    .sum();
+                (a[k * nb + k], off)
+            };
+            let (kd, ko) = row(&self.body.kq);
+            let (cd, co) = row(&self.body.dq);
+            let (ko, co) = (ko + tie_k_mode[k], co + tie_c_mode[k]);
+            b.include(kd - ko, kd + ko, cd - co, cd + co);
+        }
+        b
+    }
+}
+
+/// Ranges of `kappa` and `delta` (see [`TwoLayer::gershgorin`]).
+#[derive(Debug, Clone, Copy)]
+struct Bounds {
+    kappa_lo: f64,
+    kappa_hi: f64,
+    delta_lo: f64,
+    delta_hi: f64,
+}
+
+impl Default for Bounds {
+    fn default() -> Self {
+        Bounds {
+            kappa_lo: f64::INFINITY,
+            kappa_hi: 0.0,
+            delta_lo: 0.0,
+            delta_hi: 0.0,
+        }
+    }
+}
+
+impl Bounds {
+    fn include(&mut self, k_lo: f64, k_hi: f64, d_lo: f64, d_hi: f64) {
+        self.kappa_lo = self.kappa_lo.min(k_lo);
+        self.kappa_hi = self.kappa_hi.max(k_hi);
+        self.delta_lo = self.delta_lo.min(d_lo);
+        self.delta_hi = self.delta_hi.max(d_hi);
+    }
+}
+
+/// The stage inputs the lip-vector evaluation reads, cut to the padded length.
+pub(crate) struct StageView<'a> {
+    pub tl: &'a TwoLayer,
+    pub omega: f64,
+    /// `N_i / (m_l w_i)`, padded.
+    pub nm: &'a [f64],
+    /// Lip stage state, padded.
+    pub x: &'a [f64],
+    pub v: &'a [f64],
+    /// The pull `u` (one per mode) and, for the energy, the modal velocities.
+    pub u: &'a [f64],
+    pub p: &'a [f64],
+}
+
+/// What one vector of lip nodes gives: the acceleration, the friction power and the damping
+/// power (both per unit lip mass; the damping one with the tie's cross term, see
+/// [`lip_vector`]).
+pub(crate) struct LipVector<V> {
+    pub a: V,
+    pub power_friction: V,
+    pub power_damping: V,
+}
+
+/// The lip acceleration at vector `j` of the stage `s`, adding the vector's share of the
+/// body force `Phi^T h` to the stripes `acc` (`count * 8` values, stripe by node mod 8).
+/// With `E` also the powers: friction `f x'` and damping `x' (d - 2 c_l y')` per unit lip mass
+/// (`d` the lip's own damping force: with `p^T D_q p` this is every damper's power).
+///
+/// # Safety
+/// Every array of `s` is cut to the padded length of `s.tl.n` nodes, `acc` holds
+/// `8 * modes` values, and `j` is a vector start of [`crate::dynamics::chain::for_vectors`].
+#[inline(always)]
+pub(crate) unsafe fn lip_vector<V: Lanes, M: Mu, const E: bool>(
+    law: &M,
+    s: &StageView<'_>,
+    j: usize,
+    acc: &mut [f64],
+) -> LipVector<V> {
+    use crate::dynamics::chain::ld;
+    let tl = s.tl;
+    let (x, v) = (ld!(V, s.x, j), ld!(V, s.v, j));
+    let nx = ld!(V, s.x, j - 1).add(ld!(V, s.x, j + 1));
+    let nv = ld!(V, s.v, j - 1).add(ld!(V, s.v, j + 1));
+    let h = ld!(V, tl.wc.all(), j).fma(v, ld!(V, tl.wk.all(), j).mul(x));
+    let slot = ((j / V::LANES) % (8 / V::LANES)) * V::LANES;
+    let zero = V::splat(0.0);
+    let (mut g, mut gv) = (zero, zero);
+    for (k, phi_k) in tl.body.phi.iter().enumerate() {
+        let phi = ld!(V, phi_k.all(), j);
+        g = phi.fma(V::splat(s.u[k]), g);
+        if E {
+            gv = phi.fma(V::splat(s.p[k]), gv);
+        }
+        let o = 8 * k + slot;
+        // SAFETY: o + LANES <= 8 (k + 1) <= acc.len().
+        unsafe { phi.fma(h, V::load_at(acc, o)).store_at(acc, o) };
+    }
+    let u = V::splat(s.omega).fma(ld!(V, tl.r.all(), j), v.neg());
+    let f = law.mu_v(u).mul(ld!(V, s.nm, j));
+    let d = ld!(V, tl.c0.all(), j).fma(v, ld!(V, tl.cn.all(), j).mul(nv).neg());
+    let k = ld!(V, tl.k0.all(), j).fma(x, ld!(V, tl.kn.all(), j).mul(nx).neg());
+    let a = f.sub(k.add(d)).add(g);
+    let (pf, pd) = if E {
+        (f.mul(v), v.mul(V::splat(-2.0 * tl.cl).fma(gv, d)))
+    } else {
+        (zero, zero)
+    };
+    LipVector {
+        a,
+        power_friction: pf,
+        power_damping: pd,
+    }
+}
+
+/// The body force `Phi^T h` of a pass from its stripes (summed in stripe order), which are
+/// reset to zero for the next pass.
+pub(crate) fn take_force(acc: &mut [f64], force: &mut [f64]) {
+    for (f, stripes) in force.iter_mut().zip(acc.chunks_exact_mut(8)) {
+        *f = stripes.iter().fold(0.0, |s, &x| s + x);
+        stripes.fill(0.0);
+    }
+}
