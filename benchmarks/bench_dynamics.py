@@ -98,7 +98,7 @@ class _Case:
             blade, Screen.arc(wiperrs.cases.NOMINAL_CURVATURE), LOAD).force
         self.radius = blade.heel_radius + blade.s
         self.n = n_nodes
-        self.lip, self.law = Lip.reference(), Stribeck.reference()
+        self.lip, self.law = Lip.paper_chain(), Stribeck.reference()
         self.node = self.lip.node_values(blade.ds)
         limit = wiperrs.stable_dt(self.force, self.radius, lip=self.lip, friction=self.law)
         self.dt = next(dt for dt in STEPS if dt <= limit)

@@ -57,7 +57,7 @@ def _fd_peer(design: wiperrs.Design) -> tuple[float, float]:
 def run(quick: bool = False) -> list[Row]:
     repeats = 2 if quick else 5
     sec = "optimise"
-    d = wiperrs.Design.reference()
+    d = wiperrs.Design.paper_chain()
     rows: list[Row] = []
     t_one, best = _timed(lambda: wiperrs.optimise_blade(d, progress=False), repeats, quick)
     t_peer, (_, peer_cv) = _timed(lambda: _fd_peer(d), repeats, quick, warm=False)

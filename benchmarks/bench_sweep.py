@@ -74,7 +74,7 @@ def _dask_row(case: str, t_end: float, local: float) -> Row:
     except ImportError:
         return Row(SECTION, case, "Dask LocalCluster", float("nan"), "s", "",
                    "not installed: pip install -e '.[distributed]'")
-    base = Design.reference().with_overrides({"t_end": t_end})
+    base = Design.paper_chain().with_overrides({"t_end": t_end})
     start = time.perf_counter()
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, \
@@ -93,11 +93,11 @@ def _dask_row(case: str, t_end: float, local: float) -> Row:
 
 def run(quick: bool = False) -> list[Row]:
     repeats = 1 if quick else 3
-    warm = Design.reference().with_overrides({"t_end": 0.01})
+    warm = Design.paper_chain().with_overrides({"t_end": 0.01})
     sweep(warm, grid={"load": [11.0, 12.0]}, n_threads=2, progress=False)
     rows: list[Row] = []
     for n, t_end in CASES[quick]:
-        base = Design.reference().with_overrides({"t_end": t_end})
+        base = Design.paper_chain().with_overrides({"t_end": t_end})
         grid = _grid(n)
         case = f"{n} designs × t_end {t_end:g} s, 308 nodes"
         t2, sweep_rows = _sweep_rows(base, grid, case, repeats)

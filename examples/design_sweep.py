@@ -13,7 +13,7 @@ from _common import setup
 import wiperrs
 
 fast, out = setup(__doc__.splitlines()[0])
-base = wiperrs.Design.reference().replace("t_end", 0.3 if fast else 2.0)
+base = wiperrs.Design.paper_chain().replace("t_end", 0.3 if fast else 2.0)
 cases = wiperrs.cases  # the study's named loads, curvatures and attachment points
 if fast:
     grid = {"load": [cases.LOADS[0], cases.LOADS[2]],

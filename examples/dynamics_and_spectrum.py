@@ -16,7 +16,7 @@ import wiperrs
 
 fast, out = setup(__doc__.splitlines()[0])
 t_end = 0.5 if fast else 3.0
-design = wiperrs.Design.reference().replace("t_end", t_end)
+design = wiperrs.Design.paper_chain().replace("t_end", t_end)
 result = wiperrs.run(design, energy=True)
 sim = result.simulation
 print(result)

@@ -27,7 +27,7 @@ if "--measured" in sys.argv:  # taken out before the shared options are parsed
     del sys.argv[i:i + 2]
 fast, out = setup(__doc__.splitlines()[0])
 t_end = 1.0 if fast else 4.0
-design = wiperrs.Design.reference().replace("t_end", t_end)
+design = wiperrs.Design.paper_chain().replace("t_end", t_end)
 t_start = t_end / 4  # after the start-up transient
 
 

@@ -19,7 +19,7 @@ import wiperrs
 
 fast, out = setup(__doc__.splitlines()[0])
 duration = 4.0 if fast else 30.0
-design = wiperrs.Design.reference()
+design = wiperrs.Design.paper_chain()
 surface = wiperrs.Surface.reference()
 pattern = wiperrs.WipePattern(math.radians(90), 45)  # 90 degrees, 45 cycles/min
 options = {"sample_rate": 1000.0, "progress": False, "record": [0, 153, 307]}

@@ -12,7 +12,7 @@ from wiperrs import ValidityWarning, reference, validity
 
 
 def _run(omega: float, t_end: float = 1.0) -> wiperrs.Simulation:
-    d = wiperrs.Design.reference()
+    d = wiperrs.Design.paper_chain()
     c = wiperrs.solve_contact(d.blade, d.screen, d.load, d.attachment)
     return wiperrs.simulate(c.force, d.blade.radius, omega, t_end, lip=d.lip,
                             friction=d.friction, dt=1e-4, sample_rate=2000.0)

@@ -10,6 +10,7 @@ from .contact.screen import Screen
 from .contact.solve import Contact, ContactSet, solve_contact, solve_contact_many
 from .contact.surface import Surface
 from .design import Design, RunResult, run
+from .dynamics.body import Body
 from .dynamics.friction import Coulomb, ExponentialStribeck, FrictionLaw, Stribeck
 from .dynamics.lip import Lip
 from .dynamics.simulate import EnergyBalance, Simulation, simulate, stable_dt
@@ -32,6 +33,7 @@ __all__ = [
     "ArcContact",
     "Blade",
     "BladeOptimum",
+    "Body",
     "Contact",
     "ContactSet",
     "ConvergenceError",

@@ -76,8 +76,24 @@ def stability_limit(
     node_length: float,
     n_nodes: int,
     max_force: float,
+    body: BodySpec | None = None,
+    support: tuple[float, float] | None = None,
 ) -> tuple[float, float, float, float]:
-    """The estimated RK4 stability limit: (dt_max, omega_max, rate, zeta_max)."""
+    """The estimated RK4 stability limit: (dt_max, omega_max, rate, zeta_max); with a body,
+    of the two-layer blade held over `support`."""
+
+def body_modes(
+    *,
+    body: BodySpec,
+    support: tuple[float, float],
+    lip_mass: float,
+    n_nodes: int,
+    node_length: float,
+    count: int | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The undamped modes of a body held over `support` with a lip of `lip_mass` kg/m riding
+    on it: (frequencies (Hz), mass-normalised shapes [modes, nodes]), the lowest `count`
+    (None: all)."""
 
 @final
 class SimulationOutput:
@@ -109,6 +125,15 @@ class SimulationOutput:
     @property
     def isa(self) -> str:
         """The instruction set the kernels ran on."""
+    @property
+    def body_x(self) -> NDArray[np.float64] | None:
+        """Body displacements (m), shape (samples, recorded nodes); None without a body."""
+    @property
+    def body_v(self) -> NDArray[np.float64] | None:
+        """Body velocities (m/s), same shape; None without a body."""
+    @property
+    def body_modes(self) -> int:
+        """Body modes the run kept (0 without a body)."""
 
 def simulate(
     *,
@@ -135,6 +160,10 @@ def simulate(
     atol: float,
     energy: bool,
     max_steps: int,
+    body: BodySpec | None = None,
+    support: tuple[float, float] | None = None,
+    body_x0: NDArray[np.float64] | None = None,
+    body_v0: NDArray[np.float64] | None = None,
 ) -> SimulationOutput:
     """One simulation of the lip chain, written into fresh NumPy arrays (GIL released,
     Ctrl-C stops it)."""
@@ -162,6 +191,37 @@ class LipSpec:
     def coupling_stiffness(self) -> float: ...
     @property
     def coupling_damping(self) -> float: ...
+
+@final
+class BodySpec:
+    """The body's properties as one value (kg/m, N m^2, N s/m^2, N/m, N s/m, kg) and the
+    highest body mode the integrators keep (Hz)."""
+
+    def __new__(
+        cls,
+        *,
+        mass: float,
+        bending_stiffness: float,
+        damping: float,
+        support_stiffness: float,
+        support_damping: float,
+        arm_mass: float,
+        mode_cutoff: float,
+    ) -> BodySpec: ...
+    @property
+    def mass(self) -> float: ...
+    @property
+    def bending_stiffness(self) -> float: ...
+    @property
+    def damping(self) -> float: ...
+    @property
+    def support_stiffness(self) -> float: ...
+    @property
+    def support_damping(self) -> float: ...
+    @property
+    def arm_mass(self) -> float: ...
+    @property
+    def mode_cutoff(self) -> float: ...
 
 @final
 class FrictionSpec:

@@ -1,16 +1,21 @@
 """One study point: a :class:`Design` holds everything a contact solve plus a lip simulation
 needs; TOML in and out; overrides by dotted name; :func:`run` solves and simulates it.
 
-A design file has up to five tables; a missing table or key keeps the value of
-:meth:`Design.reference`::
+A design file has up to six tables::
 
     [blade]     # wiperrs.Blade fields; precurvature = "design" (the default), a number or
                 # one number per node
     [screen]    # curvature = number or one per node, or heights = one per node
     [lip]       # wiperrs.Lip fields (per unit length of blade)
+    [body]      # wiperrs.Body fields: the blade in motion; absent = the paper's chain
     [friction]  # law = "stribeck" (Makkar), "coulomb" or "exponential_stribeck", and its
                 # coefficients
     [run]       # load, attachment, omega, t_end, dt, sample_rate
+
+A file with a ``[body]`` table describes the blade in motion and its missing keys keep the
+values of :meth:`Design.reference`; a file without one describes the paper's chain, and its
+missing keys keep those of :meth:`Design.paper_chain` (a lip on a fixed body is the blade's
+body on the lip spring, not the lip tip: the two models' lips differ).
 
 Unknown tables and keys are refused, naming the key and the allowed ones; every value is
 validated by the class it goes to. ``wiperrs init`` writes a commented example.
@@ -36,6 +41,7 @@ from .contact.blade import Blade, reference_precurvature
 from .contact.measures import END_FRACTION
 from .contact.screen import Screen
 from .contact.solve import Contact, check_load, solve_contact
+from .dynamics.body import Body, support_extent
 from .dynamics.friction import (
     ALIASES,
     LAWS,
@@ -56,20 +62,28 @@ FRICTION_LAWS = LAWS
 
 #: Scalar fields of a design, written in the ``[run]`` table.
 RUN_KEYS = ("load", "attachment", "omega", "t_end", "dt", "sample_rate")
-TABLES = ("blade", "screen", "lip", "friction", "run")
+TABLES = ("blade", "screen", "lip", "body", "friction", "run")
 _SCREEN_KEYS = ("curvature", "heights")
 #: ``precurvature = "design"``: the profile :meth:`wiperrs.Blade.reference` uses
 #: (:func:`wiperrs.design_precurvature` at the nominal point of :mod:`wiperrs.reference`),
 #: for the blade's own length, node count, EI and connector.
 DESIGNED = "design"
 
-_REFERENCE_RUN = {
+#: The paper chain's run: its 41 Hz lip allows RK4 steps of 1e-4 s.
+_PAPER_CHAIN_RUN = {
     "load": cases.NOMINAL_LOAD,
     "attachment": cases.NOMINAL_ATTACHMENT,
     "omega": reference.OMEGA,
     "t_end": 1.0,
     "dt": 1.0e-4,
     "sample_rate": 2000.0,
+}
+#: The blade in motion's: the light lip tip needs 1e-5 s (see :mod:`wiperrs.reference`), and
+#: its modes reach past 1 kHz.
+_REFERENCE_RUN = {
+    **_PAPER_CHAIN_RUN,
+    "dt": reference.TWO_LAYER_DT,
+    "sample_rate": reference.TWO_LAYER_SAMPLE_RATE,
 }
 
 #: One-line documentation of every key, written as comments by ``wiperrs init``.
@@ -89,12 +103,24 @@ KEY_DOCS: dict[str, str] = {
                "positive convex),\nor heights = one per node (m, positive towards the blade)."),
     "screen.curvature": "screen curvature along the blade line (1/m)",
     "screen.heights": "screen height under each node (m)",
-    "lip": "The lip chain (wiperrs.Lip), per unit length of blade.",
+    "lip": ("The lip (wiperrs.Lip), per unit length of blade: with a [body], the lip tip tied "
+            "to the body;\nwithout, the paper's chain (the blade body on the lip spring)."),
     "lip.mass": "lip mass (kg/m)",
-    "lip.stiffness": "lip stiffness to its rest position in the wiping direction (N/m^2)",
+    "lip.stiffness": ("lip stiffness to its rest position (to the body, with one) in the wiping "
+                      "direction (N/m^2)"),
     "lip.damping": "lip damping (N s/m^2)",
     "lip.coupling_stiffness": "stiffness coupling neighbouring nodes (N; a node pair sees it / ds)",
     "lip.coupling_damping": "damping coupling neighbouring nodes (N s)",
+    "body": ("The body that carries the lip (wiperrs.Body): the rail bending in the screen's "
+             "plane, held by the arm\nover the connector. Leave the table out for the paper's "
+             "chain."),
+    "body.mass": "body mass: rail, rubber back, spoiler (kg/m)",
+    "body.bending_stiffness": "bending stiffness in the screen's plane B (N m^2)",
+    "body.damping": "body damping to ground (N s/m^2)",
+    "body.support_stiffness": "the arm's lateral stiffness at the blade K_a (N/m)",
+    "body.support_damping": "the arm's lateral damping at the blade C_a (N s/m)",
+    "body.arm_mass": "the arm's effective mass at the blade m_a (kg)",
+    "body.mode_cutoff": "highest body mode the integrators keep (Hz; numerical, not physics)",
     "friction": ('Friction law mu(slip velocity): law = "stribeck" (Makkar: '
                  "g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v),\n"
                  '"coulomb" (mu_c, v_reg) or "exponential_stribeck" (mu_s, mu_c, v_s, delta, '
@@ -183,6 +209,11 @@ def _designed_precurvature(values: Mapping[str, Any]) -> FloatArray | None:
         foundation_stiffness=values["foundation_stiffness"])
 
 
+def _plain_fields(obj: Any) -> dict[str, Any]:
+    """A dataclass's init fields as plain values (``math.inf`` stays a float)."""
+    return {name: _plain(getattr(obj, name)) for name in _field_names(type(obj))}
+
+
 def _plain(value: Any) -> Any:
     """A value as TOML can hold it (numpy arrays and scalars to lists and floats)."""
     if isinstance(value, np.ndarray):
@@ -224,7 +255,8 @@ class Design:
     attachment
         Attachment point as a fraction of the length from the heel, in (0, 1).
     lip
-        Per-length lip properties (:class:`wiperrs.Lip`).
+        Per-length lip properties (:class:`wiperrs.Lip`): the lip tip tied to the body, or
+        with ``body=None`` the paper's chain node.
     friction
         Friction law (:class:`wiperrs.Stribeck`, :class:`wiperrs.Coulomb` or
         :class:`wiperrs.ExponentialStribeck`).
@@ -236,6 +268,10 @@ class Design:
         RK4 time step (s, > 0, <= ``t_end``).
     sample_rate
         Output samples per second (> 0); ``1 / dt`` must be a whole multiple of it.
+    body
+        The body that carries the lip (:class:`wiperrs.Body`), held by the arm over the
+        blade's connector centred on the attachment; ``None``: the paper's chain (a fixed
+        body).
     """
 
     blade: Blade
@@ -248,45 +284,58 @@ class Design:
     t_end: float
     dt: float
     sample_rate: float
+    body: Body | None = None
 
     #: The component fields, each a table of a design file.
-    COMPONENTS: ClassVar[tuple[str, ...]] = ("blade", "screen", "lip", "friction")
+    COMPONENTS: ClassVar[tuple[str, ...]] = ("blade", "screen", "lip", "body", "friction")
 
     def __post_init__(self) -> None:
         for name, cls in (("blade", Blade), ("screen", Screen), ("lip", Lip)):
             if not isinstance(getattr(self, name), cls):
                 raise InputError(f"{name} must be a wiperrs.{cls.__name__}, got "
                                  f"{type(getattr(self, name)).__name__}")
+        if self.body is not None and not isinstance(self.body, Body):
+            raise InputError(f"body must be a wiperrs.Body or None, got "
+                             f"{type(self.body).__name__}")
         check_law(self.friction)
         for name, value in check_run({k: getattr(self, k) for k in RUN_KEYS}).items():
             object.__setattr__(self, name, value)
         self.screen.resolve(self.blade.n_nodes)
+        if self.body is not None:
+            self.support()
+
+    def support(self) -> tuple[float, float]:
+        """Where the arm holds the body: the connector's extent ``(s_start, s_end)`` (m from
+        the heel), centred on the attachment (:func:`wiperrs.dynamics.body.support_extent`)."""
+        return support_extent(self.blade, self.attachment)
 
     # --- construction -------------------------------------------------------------------
 
     def __repr__(self) -> str:
         return (f"Design(\n  blade={self.blade!r},\n  screen={self.screen!r},\n  lip={self.lip!r},"
+                f"\n  body={self.body!r},"
                 f"\n  friction={self.friction!r},\n  load={self.load:g} N, attachment="
                 f"{self.attachment:g}, omega={self.omega:.4g} rad/s, t_end={self.t_end:g} s, "
                 f"dt={self.dt:g} s, sample_rate={self.sample_rate:g} Hz)")
 
     @classmethod
     def reference(cls) -> Design:
-        """The nominal named case on the reference blade.
+        """The nominal named case on the reference blade, in motion: its body carries the lip
+        tip (:meth:`wiperrs.Body.reference`, :meth:`wiperrs.Lip.reference`).
 
         :meth:`wiperrs.Blade.reference` on a screen of curvature
         :data:`wiperrs.cases.NOMINAL_CURVATURE` (0.1 1/m), 10 N at the centre (attachment
-        0.5), :meth:`wiperrs.Lip.reference`, :meth:`wiperrs.Stribeck.reference`, a step to
-        the mean wiping speed of a 45 cycles/min wipe over 90 degrees (2.36 rad/s), 1 s
-        simulated with RK4 steps of 1e-4 s, sampled at 2000 Hz. Every value and its source is
-        in :mod:`wiperrs.reference`.
+        0.5), :meth:`wiperrs.Stribeck.reference`, a step to the mean wiping speed of a 45
+        cycles/min wipe over 90 degrees (2.36 rad/s), 1 s simulated with RK4 steps of 1e-5 s
+        (the light lip tip's limit), sampled at 5000 Hz. Every value and its source is in
+        :mod:`wiperrs.reference`. The paper's single-layer chain is :meth:`paper_chain`.
 
         Examples
         --------
         >>> import wiperrs
         >>> design = wiperrs.Design.reference()
-        >>> design.blade.n_nodes
-        308
+        >>> design.blade.n_nodes, design.body is not None
+        (308, True)
         >>> design.replace("load", 20.0).load
         20.0
         >>> design.replace("screen.curvature", 0.4).screen.curvature
@@ -296,8 +345,34 @@ class Design:
             blade=Blade.reference(),
             screen=Screen.arc(cases.NOMINAL_CURVATURE),
             lip=Lip.reference(),
+            body=Body.reference(),
             friction=Stribeck.reference(),
             **_REFERENCE_RUN,
+        )
+
+    @classmethod
+    def paper_chain(cls) -> Design:
+        """The nominal case as the paper models it: a single-layer chain of lip nodes on a
+        fixed body (``body = None``), each node the blade body per metre on the lip spring
+        (:meth:`wiperrs.Lip.paper_chain`), RK4 steps of 1e-4 s sampled at 2000 Hz; blade,
+        screen, load, friction and speed as :meth:`reference`.
+
+        Use it to reproduce the paper's model (its single node, its chain); use
+        :meth:`reference` for what a blade does (which part moves, at which frequency).
+
+        Examples
+        --------
+        >>> import wiperrs
+        >>> chain = wiperrs.Design.paper_chain()
+        >>> chain.body is None, chain.lip.mass, chain.dt
+        (True, 0.15, 0.0001)
+        """
+        return cls(
+            blade=Blade.reference(),
+            screen=Screen.arc(cases.NOMINAL_CURVATURE),
+            lip=Lip.paper_chain(),
+            friction=Stribeck.reference(),
+            **_PAPER_CHAIN_RUN,
         )
 
     @classmethod
@@ -308,10 +383,12 @@ class Design:
         Parameters
         ----------
         doc
-            ``{"blade": {...}, "screen": {...}, "lip": {...}, "friction": {...},
-            "run": {...}}``; missing tables and keys keep the values of ``base``.
+            ``{"blade": {...}, "screen": {...}, "lip": {...}, "body": {...},
+            "friction": {...}, "run": {...}}``; missing tables and keys keep the values of
+            ``base``.
         base
-            The design supplying missing values (:meth:`reference` by default).
+            The design supplying missing values: by default :meth:`reference` for a document
+            with a ``body`` table, :meth:`paper_chain` for one without.
         source
             A name for messages (a file path).
 
@@ -333,7 +410,9 @@ class Design:
             if not isinstance(content, Mapping):
                 raise InputError(f"{prefix}{table} must be a table ([{table}]), got "
                                  f"{type(content).__name__}")
-        here = (base if base is not None else cls.reference()).to_dict()
+        if base is None:
+            base = cls.reference() if "body" in doc else cls.paper_chain()
+        here = base.to_dict()
 
         def check_keys(table: str, allowed: list[str], extra: str = "") -> None:
             for key in doc.get(table, {}):
@@ -386,6 +465,14 @@ class Design:
         _check_types(f"{prefix}[lip] ", lip_in, ())
         lip = build("lip", lambda vals: Lip(**vals), {**here["lip"], **lip_in})
 
+        # body: present in the document or the base, else none (the paper's chain)
+        check_keys("body", _field_names(Body))
+        body_in = dict(doc.get("body", {}))
+        _check_types(f"{prefix}[body] ", body_in, ())
+        body_base = here.get("body", dict(_plain_fields(Body.reference())))
+        body = (build("body", lambda vals: Body(**vals), {**body_base, **body_in})
+                if "body" in doc or "body" in here else None)
+
         # friction: the law's own coefficients
         law_cls, friction_doc = _friction_doc(doc.get("friction", {}), here["friction"], prefix)
         friction = build("friction", lambda vals: law_cls(**vals), friction_doc)
@@ -399,7 +486,8 @@ class Design:
         except InputError as exc:  # named by its table, as the type checks above name it
             raise InputError(f"{prefix}[run] {exc}") from None
         try:
-            return cls(blade=blade, screen=screen, lip=lip, friction=friction, **run_doc)
+            return cls(blade=blade, screen=screen, lip=lip, body=body, friction=friction,
+                       **run_doc)
         except InputError as exc:
             raise InputError(f"{prefix}{exc}") from None
 
@@ -440,8 +528,11 @@ class Design:
         friction.update({name: _plain(getattr(self.friction, name))
                          for name in _field_names(type(self.friction))})
         run = {name: float(getattr(self, name)) for name in RUN_KEYS}
-        return {"blade": blade, "screen": screen, "lip": lip, "friction": friction,
-                "run": run}
+        out = {"blade": blade, "screen": screen, "lip": lip, "friction": friction, "run": run}
+        if self.body is not None:
+            out = {"blade": blade, "screen": screen, "lip": lip,
+                   "body": dict(_plain_fields(self.body)), "friction": friction, "run": run}
+        return out
 
     def to_toml_string(self, *, comments: bool = True, header: str | None = None) -> str:
         """The design file text (commented with each key's meaning and unit by default)."""
@@ -520,6 +611,10 @@ class Design:
                 doc["run"][field] = value
                 continue
             valid = out._names_for(doc)
+            if table == "body" and "body" not in doc and f"body.{field}" in valid:
+                raise InputError(f"{name} cannot be set: this design has no body (the paper's "
+                                 "chain); give it one first, e.g. replace('body', "
+                                 "wiperrs.Body.reference()) with a lip tip (Lip.reference())")
             if f"{table}.{field}" not in valid:
                 raise unknown_parameter(name, valid)
             if table == "screen":
@@ -549,6 +644,7 @@ def _names(law: type) -> list[str]:
     names = [f"blade.{n}" for n in _field_names(Blade)]
     names += [f"screen.{n}" for n in _SCREEN_KEYS]
     names += [f"lip.{n}" for n in _field_names(Lip)]
+    names += [f"body.{n}" for n in _field_names(Body)]
     names += ["friction.law"] + [f"friction.{n}" for n in _field_names(law)]
     return names + list(RUN_KEYS)
 
@@ -614,7 +710,8 @@ def run(design: Design, *, method: Method = "rk4", record: Any = None,
     simulation = simulate(
         contact.force, design.blade.radius, design.omega, design.t_end, lip=design.lip,
         friction=design.friction, dt=design.dt, sample_rate=design.sample_rate,
-        method=method, record=record, energy=energy,
+        method=method, record=record, energy=energy, body=design.body,
+        support=None if design.body is None else design.support(),
     )
     return RunResult(design=design, contact=contact, simulation=simulation)
 

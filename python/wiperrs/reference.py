@@ -13,16 +13,23 @@ marked
 No value is chosen to make a finding of the study hold: where the grounded reference disagrees
 with the paper, the study's report says so.
 
-What the chain of lip nodes represents
---------------------------------------
-The node mass is the blade body per metre (rail, rubber, spoiler: a 600 mm flat blade weighs
-101 g, Valeo Flat Blade 2, 2007, i.e. 0.168 kg/m with its adapter) resting on the lip's
-tangential spring (the hinged lip flap, derived below). With these the node rings at
-``sqrt(k/m)/2 pi = 41 Hz``, inside the 30–50 Hz of the companion simulations (Graham, Knowles &
-Mavros, SAE 2023-01-0602) and the < 100 Hz chatter band (Goto et al., JSAE Review 22, 2001). The
-rubber lip flap alone (about 6 mm² of rubber, 8e-3 kg/m) would ring at 0.2–1 kHz, the reversal
-and squeal bands. The model is therefore phenomenological: blade mass on a lip spring, with a
-lip-scale coupling between neighbours.
+The two models and what moves in each
+-------------------------------------
+**The blade in motion** (the reference, :meth:`wiperrs.Design.reference`): a body (the rail
+with its rubber back and spoiler, ``BODY_MASS`` per metre) bends in the screen's plane with
+the rail's own stiffness (``BODY_BENDING_STIFFNESS`` = ``E t b³ / 12``) and is held by the arm
+over the connector (``ARM_STIFFNESS``, ``ARM_EFFECTIVE_MASS``); it carries the lip tip
+(``LIP_TIP_MASS``: the flap's rubber rotating on its hinge) on the lip's tangential spring, and
+the friction acts on the tip. Each part brings its own frequencies: the arm and blade as a
+whole (translation and yaw on the arm: a few to tens of Hz), the rail's bending (95 / 261 /
+512 Hz free-free), the lip tip on its hinge (about 310 Hz); none is chosen to hit a number.
+
+**The paper's chain** (:meth:`wiperrs.Design.paper_chain`): one layer, whose node mass is the
+blade body per metre (0.15 kg/m) resting on the lip's tangential spring, with a lip-scale
+coupling between neighbours; the node rings at ``sqrt(k/m)/2 pi = 41 Hz``, inside the 30–50 Hz
+of the companion simulations (Graham, Knowles & Mavros, SAE 2023-01-0602) and the < 100 Hz
+chatter band (Goto et al., JSAE Review 22, 2001). It is the two-layer model with the body held
+fixed and the body's mass moved onto the lip: phenomenological, kept to reproduce the paper.
 
 Sources
 -------
@@ -142,6 +149,78 @@ COUPLING_STIFFNESS = RUBBER_SHEAR_MODULUS * FLAP_THICKNESS**3 / (3.0 * FLAP_LENG
 #: Coupling damping (N s): the same loss factor, so stiffness-proportional.
 COUPLING_DAMPING = COUPLING_STIFFNESS * LIP_DAMPING / LIP_STIFFNESS
 
+# --- the lip tip of the blade in motion (two-layer reference) --------------------------------
+
+#: Density of the lip rubber (kg/m³): filled chloroprene, 1300-1500 (data sheets; the low end).
+RUBBER_DENSITY = 1300.0
+#: Mass per metre of the lip tip (kg/m), derived: the flap (``FLAP_THICKNESS x FLAP_LENGTH``
+#: = 6 mm² of rubber, 7.8e-3 kg/m) rotates on its hinge, so its tip carries a third of it (a
+#: uniform bar about one end: kinetic energy ``m l² theta'² / 6``).
+LIP_TIP_MASS = RUBBER_DENSITY * FLAP_THICKNESS * FLAP_LENGTH / 3.0
+#: Tangential stiffness per metre between the lip tip and the body (N/m²): the lip's hinge and
+#: flap, the same derivation as ``LIP_STIFFNESS``.
+LIP_TIP_STIFFNESS = LIP_STIFFNESS
+#: Damping of the tip on its hinge (N s/m²): the rubber's damping ratio at the tip's own
+#: frequency, ``2 zeta sqrt(k m)``.
+LIP_TIP_DAMPING = 2.0 * DAMPING_RATIO * math.sqrt(LIP_TIP_STIFFNESS * LIP_TIP_MASS)
+#: Coupling damping of the tip (N s): the same loss factor, stiffness-proportional.
+LIP_TIP_COUPLING_DAMPING = COUPLING_STIFFNESS * LIP_TIP_DAMPING / LIP_TIP_STIFFNESS
+
+# --- the body of the blade in motion -------------------------------------------------------
+
+#: A 600 mm flat blade weighs 101 g (Valeo Flat Blade 2, 2007), adapter included (sourced).
+BLADE_MASS = 0.101
+BLADE_MASS_LENGTH = 0.600
+#: The adapter's mass (kg), which moves with the arm, not the rail. Estimate: 10-20 g.
+ADAPTER_MASS = 0.015
+#: Mass per metre of the body (kg/m), derived: the blade without its adapter, per metre,
+#: less the lip tip that moves on its own: (101 - 15) g / 0.6 m - 2.6 g/m = 0.141.
+BODY_MASS = (BLADE_MASS - ADAPTER_MASS) / BLADE_MASS_LENGTH - LIP_TIP_MASS
+#: Bending stiffness of the body in the screen's plane (N m²), derived: the rail bends about its
+#: thin axis's normal, ``E t b³ / 12`` with the rail 10 mm wide (``b``) and 1.1 mm thick
+#: (``t``): 18.9. The rubber back (E ≈ 5 MPa) adds 4e-3 and is left out.
+BODY_BENDING_STIFFNESS = STEEL_MODULUS * RAIL_THICKNESS * RAIL_WIDTH**3 / 12.0
+#: Damping ratio of the rail's bending in its rubber (estimate, 1-5 %; steel alone is 0.1 %).
+BODY_DAMPING_RATIO = 0.02
+#: The body's damping per metre (N s/m²), derived: mass-proportional, that ratio at the first
+#: free-free bending frequency ``(4.730 / L)² sqrt(B / m_b)``.
+BODY_DAMPING = (2.0 * BODY_DAMPING_RATIO * BODY_MASS
+                * (4.7300408 / LENGTH) ** 2 * math.sqrt(BODY_BENDING_STIFFNESS / BODY_MASS))
+#: Length of the wiper arm from the spindle to the connector (m), derived: heel radius plus
+#: half the blade.
+ARM_LENGTH = HEEL_RADIUS + 0.5 * LENGTH
+#: The arm's lateral (in the screen's plane) bending stiffness (N m²). Estimate: a pressed
+#: steel channel 16 mm wide with 10 mm flanges of 1.2 mm, ``I ≈ 2e-9 m⁴``: 400 N m²
+#: (half to twice that for other arms).
+ARM_LATERAL_EI = 400.0
+#: The arm's lateral stiffness at the blade (N/m), derived: a cantilever from the spindle head,
+#: ``3 EI / l³`` = 1.4e4.
+ARM_STIFFNESS = 3.0 * ARM_LATERAL_EI / ARM_LENGTH**3
+#: The arm's mass (kg). Estimate: a steel arm with its spring, 0.2-0.35 kg.
+ARM_MASS = 0.25
+#: The arm's effective mass at the blade (kg), derived: a cantilever's tip mass for its first
+#: mode is 33/140 of its own (Rayleigh), plus the adapter, which moves with it.
+ARM_EFFECTIVE_MASS = 33.0 / 140.0 * ARM_MASS + ADAPTER_MASS
+#: Damping ratio of the arm-blade translation (estimate: a bolted arm with a rubber-lined
+#: adapter, 2-10 %).
+ARM_DAMPING_RATIO = 0.05
+#: The arm's lateral damping at the blade (N s/m), derived: that ratio for the blade and arm
+#: translating on the arm's stiffness, ``2 zeta sqrt(K_a (m_b L + m_a))``.
+ARM_DAMPING = 2.0 * ARM_DAMPING_RATIO * math.sqrt(
+    ARM_STIFFNESS * (BODY_MASS * LENGTH + ARM_EFFECTIVE_MASS))
+#: The body modes the integrators keep (Hz): numerical, not physical. Twice the top of the
+#: squeal band (2-2.5 kHz, Reddyhoff et al. 2015); the modes above it respond quasi-statically
+#: to the lip (their share of the response is ``(f / f_mode)²``; the study shows the
+#: sensitivity).
+BODY_MODE_CUTOFF = 5000.0
+#: RK4 step of the two-layer reference (s): the light lip tip's friction damping near sticking
+#: (the law's slope at zero slip times the line load over the tip's mass, 1.9e5 1/s) limits
+#: RK4 to 1.5e-5 s.
+TWO_LAYER_DT = 1.0e-5
+#: Samples per second of the two-layer reference: the rail's bending and the tip's modes
+#: reach past 1 kHz.
+TWO_LAYER_SAMPLE_RATE = 5000.0
+
 # --- friction ------------------------------------------------------------------------------
 
 #: Makkar coefficients g1..g6: the law's form is Makkar et al. (2005); the numbers are those of
@@ -203,6 +282,25 @@ TABLE: tuple[Value, ...] = (
     Value("lip.coupling_stiffness", COUPLING_STIFFNESS, "N", "derived",
           "flap twist G t^3 / (3 l): 0.04-1.8 N", (0.1 * COUPLING_STIFFNESS,
                                                     5.0 * COUPLING_STIFFNESS)),
+    Value("lip.tip_mass", LIP_TIP_MASS, "kg/m", "derived",
+          "flap 1.5 x 4 mm of rubber at 1300 kg/m^3 on its hinge: a third of 7.8e-3 kg/m",
+          (1.0e-3, 5.0e-3)),
+    Value("body.mass", BODY_MASS, "kg/m", "derived",
+          "600 mm blade of 101 g (Valeo) less a 15 g adapter and the lip tip", (0.10, 0.17)),
+    Value("body.bending_stiffness", BODY_BENDING_STIFFNESS, "N m^2", "derived",
+          "rail 10 x 1.1 mm (estimate) in the screen's plane: E t b^3 / 12",
+          (0.5 * BODY_BENDING_STIFFNESS, 1.5 * BODY_BENDING_STIFFNESS)),
+    Value("body.damping_ratio", BODY_DAMPING_RATIO, "-", "estimate",
+          "rail in its rubber, first bending mode: 1-5 %", (0.01, 0.05)),
+    Value("body.support_stiffness", ARM_STIFFNESS, "N/m", "derived",
+          "arm as a cantilever 3 EI / l^3, lateral EI 400 N m^2 (estimate)",
+          (0.5 * ARM_STIFFNESS, 2.0 * ARM_STIFFNESS)),
+    Value("body.arm_mass", ARM_EFFECTIVE_MASS, "kg", "derived",
+          "33/140 of a 0.25 kg arm (estimate) plus the adapter", (0.04, 0.10)),
+    Value("body.support_damping_ratio", ARM_DAMPING_RATIO, "-", "estimate",
+          "arm-blade translation: 2-10 %", (0.02, 0.10)),
+    Value("body.mode_cutoff", BODY_MODE_CUTOFF, "Hz", "estimate",
+          "numerical: twice the squeal band's top (2.5 kHz)", (2500.0, 10000.0)),
     Value("friction", MAKKAR[0], "-", "estimate",
           "Makkar form; MathWorks example coefficients; minimum 0.104 = wet mu ~ 0.1 (SAE "
           "2023-01-0602)"),

@@ -496,7 +496,7 @@ def sweep(
     Examples
     --------
     >>> import wiperrs
-    >>> base = wiperrs.Design.reference().replace("t_end", 0.1)
+    >>> base = wiperrs.Design.paper_chain().replace("t_end", 0.1)
     >>> df = wiperrs.sweep(base, grid={"load": [10.0, 20.0]}, progress=False)
     >>> df["load"].tolist(), bool(df["error"].isna().all())
     ([10.0, 20.0], True)
@@ -508,6 +508,7 @@ def sweep(
 
     if not isinstance(base, Design):
         raise InputError(f"base must be a wiperrs.Design, got {type(base).__name__}")
+    checks.chain_only(base, "sweep")
     wanted = _metric_names(metrics)
     threads = checks.n_threads(n_threads)
     show = checks.flag("progress", progress)

@@ -10,7 +10,7 @@ import pytest
 import wiperrs
 from wiperrs import Design, InputError, Lip, Stribeck, chatter
 
-LIP, LAW = Lip.reference(), Stribeck.reference()
+LIP, LAW = Lip.paper_chain(), Stribeck.reference()
 
 
 def _first_order(normal_force: np.ndarray, radius: np.ndarray, omega: float, lip: Lip,
@@ -83,7 +83,7 @@ def test_every_eigenvalue_matches_a_dense_numpy_solve() -> None:
 
 
 def test_the_reference_is_stable_at_its_speed_and_unstable_slow() -> None:
-    d = Design.reference()
+    d = Design.paper_chain()
     assert not chatter.analyse(d, modes=6).unstable
     slow = chatter.analyse(d, omega=0.8, modes=6)
     assert slow.unstable and slow.negative_damping_nodes[0]
@@ -95,7 +95,7 @@ def test_the_reference_is_stable_at_its_speed_and_unstable_slow() -> None:
 
 
 def test_regularised_speeds_are_said() -> None:
-    d = Design.reference()
+    d = Design.paper_chain()
     st = chatter.analyse(d, omega=0.1, modes=3)  # the heel slides at 12 mm/s
     assert st.regularised_nodes[0] and not st.regularised_nodes[-1]
     assert any("regularised" in w for w in st.warnings)
@@ -111,7 +111,7 @@ def _fit_growth(t: np.ndarray, y: np.ndarray) -> float:
 
 @pytest.mark.parametrize("omega", [0.8, 2.36])
 def test_the_nonlinear_model_grows_or_decays_at_the_predicted_rate(omega: float) -> None:
-    d = Design.reference()
+    d = Design.paper_chain()
     contact = wiperrs.solve_contact(d.blade, d.screen, d.load, d.attachment)
     st = chatter.analyse(d, contact=contact, omega=omega, modes=1)
     assert st.mode_shapes is not None
@@ -129,7 +129,7 @@ def test_the_nonlinear_model_grows_or_decays_at_the_predicted_rate(omega: float)
 
 
 def test_a_stable_design_settles_without_sustained_oscillation() -> None:
-    d = Design.reference().replace("t_end", 1.5)
+    d = Design.paper_chain().replace("t_end", 1.5)
     assert not chatter.analyse(d, modes=3).unstable
     run = wiperrs.run(d)
     x = run.simulation.x
@@ -138,7 +138,7 @@ def test_a_stable_design_settles_without_sustained_oscillation() -> None:
 
 
 def test_onset_agrees_with_a_bisection_of_the_full_spectrum() -> None:
-    d = Design.reference()
+    d = Design.paper_chain()
     contact = wiperrs.solve_contact(d.blade, d.screen, d.load, d.attachment)
     w = chatter.onset(d, "omega", (0.5, 3.0), tol=1e-7)
     lo, hi = 0.5, 3.0
@@ -151,9 +151,9 @@ def test_onset_agrees_with_a_bisection_of_the_full_spectrum() -> None:
 
 def test_onset_refuses_a_bracket_without_a_crossing() -> None:
     with pytest.raises(InputError, match="brackets no onset"):
-        chatter.onset(Design.reference(), "omega", (2.0, 3.0))
+        chatter.onset(Design.paper_chain(), "omega", (2.0, 3.0))
     with pytest.raises(InputError, match="unknown"):
-        chatter.onset(Design.reference(), "colour", (1.0, 2.0))
+        chatter.onset(Design.paper_chain(), "colour", (1.0, 2.0))
 
 
 @pytest.mark.parametrize(

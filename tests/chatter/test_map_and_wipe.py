@@ -12,7 +12,7 @@ import pytest
 
 from wiperrs import Design, InputError, Surface, WipePattern, chatter
 
-BASE = Design.reference()
+BASE = Design.paper_chain()
 GRID = {"omega": [0.8, 1.6, 2.4], "load": [8.0, 12.0]}
 
 

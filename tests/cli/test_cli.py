@@ -100,16 +100,18 @@ def test_contact_human_output_overrides_and_plot(capsys: pytest.CaptureFixture[s
 
 def test_simulate_writes_the_history(capsys: pytest.CaptureFixture[str]) -> None:
     summary = _json(capsys, ["simulate", *SMALL, "--json"])
-    assert summary["samples"] == 201 and summary["recorded_nodes"] == 31
+    # The default design is the reference, the blade in motion (5000 samples/s).
+    assert summary["samples"] == 501 and summary["recorded_nodes"] == 31
     assert summary["files"] == ["simulation.npz"]
     design = Design.reference().with_overrides({"blade.n_nodes": 31, "t_end": 0.1})
-    direct = wiperrs.run(design).simulation
+    with wiperrs.validity.silenced():  # the heel sticks and slips: the run says so
+        direct = wiperrs.run(design).simulation
     with np.load("simulation.npz") as data:
         np.testing.assert_array_equal(data["x"], direct.x)
         np.testing.assert_array_equal(data["t"], direct.t)
-        assert float(data["sample_rate"]) == 2000.0
+        assert float(data["sample_rate"]) == 5000.0
     assert summary["dominant_frequency_Hz"] == pytest.approx(
-        wiperrs.analysis.spectrum(direct.x, sample_rate=2000.0).dominant_frequency)
+        wiperrs.analysis.spectrum(direct.x, sample_rate=5000.0).dominant_frequency)
 
 
 def test_simulate_from_a_file_with_another_law(capsys: pytest.CaptureFixture[str]) -> None:
@@ -128,14 +130,14 @@ def test_spectrum_of_a_design_a_saved_run_and_a_measurement(
         capsys: pytest.CaptureFixture[str]) -> None:
     fresh = _json(capsys, ["spectrum", *SMALL, "--json", "-o", "a.npz"])
     assert fresh["quantity"] == "simulated lip displacement"
-    # The start-up is left out by default: of a 0.1 s run, the second half (101 samples).
-    assert fresh["resolution_Hz"] == pytest.approx(2000.0 / 101)
+    # The start-up is left out by default: of a 0.1 s run, the second half (251 samples).
+    assert fresh["resolution_Hz"] == pytest.approx(5000.0 / 251)
     main(["simulate", *SMALL])
     capsys.readouterr()
     saved = _json(capsys, ["spectrum", "simulation.npz", "--json", "-o", "b.npz"])
     assert saved["dominant_frequency_Hz"] == pytest.approx(fresh["dominant_frequency_Hz"])
     with np.load("b.npz") as data:
-        assert data["node_amplitude"].shape == (51, 31)
+        assert data["node_amplitude"].shape == (126, 31)
         assert str(data["window"]) == "hann"
 
     t = np.arange(2000) / 2000.0

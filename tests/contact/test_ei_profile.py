@@ -38,7 +38,7 @@ def test_a_stiffer_end_carries_more_of_the_load_at_the_tip_side() -> None:
 
 
 def test_a_sweep_of_a_profiled_blade_equals_its_single_run() -> None:
-    ref = wiperrs.Design.reference()
+    ref = wiperrs.Design.paper_chain()
     ei = np.linspace(0.8, 1.2, ref.blade.n_nodes - 1) * ref.blade.ei
     d = dataclasses.replace(ref, blade=_profiled(ref.blade, ei), t_end=0.05)
     table = wiperrs.sweep(d, {"load": [d.load]}, progress=False)
@@ -50,7 +50,7 @@ def test_a_sweep_of_a_profiled_blade_equals_its_single_run() -> None:
 
 
 def test_a_profile_round_trips_through_toml(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    ref = wiperrs.Design.reference()
+    ref = wiperrs.Design.paper_chain()
     ei = np.linspace(0.15, 0.3, ref.blade.n_nodes - 1)
     d = dataclasses.replace(ref, blade=ref.blade.with_(ei=ei))
     path = d.to_toml(tmp_path / "p.toml")
@@ -69,7 +69,7 @@ def test_bad_profiles_are_named(ei: np.ndarray, words: str) -> None:
 
 
 def test_the_design_rule_needs_a_scalar_ei() -> None:
-    ref = wiperrs.Design.reference()
+    ref = wiperrs.Design.paper_chain()
     doc = ref.to_dict()
     doc["blade"]["ei"] = [0.2] * 307
     doc["blade"]["precurvature"] = "design"

@@ -19,7 +19,7 @@ from wiperrs.errors import InputError, StabilityError
 
 def _small(**run_values: float) -> Design:
     """A quick design: 31 nodes, 0.05 s."""
-    d = Design.reference().with_overrides({"blade.n_nodes": 31, "t_end": 0.05})
+    d = Design.paper_chain().with_overrides({"blade.n_nodes": 31, "t_end": 0.05})
     return d.with_overrides(run_values) if run_values else d
 
 
@@ -27,25 +27,25 @@ def _small(**run_values: float) -> Design:
 
 
 def test_reference_is_the_nominal_case() -> None:
-    d = Design.reference()
+    d = Design.paper_chain()
     assert d.blade == wiperrs.Blade.reference()
     assert d.screen == wiperrs.Screen.arc(cases.NOMINAL_CURVATURE)
     assert (d.load, d.attachment) == (cases.NOMINAL_LOAD, cases.NOMINAL_ATTACHMENT)
-    assert d.lip == wiperrs.Lip.reference()
+    assert d.lip == wiperrs.Lip.paper_chain()
     assert d.friction == wiperrs.Stribeck.reference()
     assert (d.omega, d.t_end, d.dt, d.sample_rate) == (wiperrs.reference.OMEGA, 1.0, 1e-4, 2000.0)
-    assert d == Design.reference() and hash(d) == hash(Design.reference())
+    assert d == Design.paper_chain() and hash(d) == hash(Design.paper_chain())
 
 
 def test_reference_precurvature_is_written_as_design() -> None:
     # guards the "design" keyword against drift from Blade.reference()'s recipe
-    assert Design.reference().to_dict()["blade"]["precurvature"] == DESIGNED
+    assert Design.paper_chain().to_dict()["blade"]["precurvature"] == DESIGNED
 
 
 def test_every_written_key_is_documented() -> None:
-    doc = Design.reference().to_dict()
+    doc = Design.paper_chain().to_dict()
     for law in (wiperrs.Coulomb(0.1), wiperrs.ExponentialStribeck(0.3, 0.1, 0.05)):
-        doc["friction"].update(Design.reference().replace("friction", law).to_dict()["friction"])
+        doc["friction"].update(Design.paper_chain().replace("friction", law).to_dict()["friction"])
     for table, entries in doc.items():
         assert table in KEY_DOCS
         for key in entries:
@@ -57,7 +57,7 @@ def test_every_written_key_is_documented() -> None:
 
 
 def _variants() -> list[Design]:
-    ref = Design.reference()
+    ref = Design.paper_chain()
     n = ref.blade.n_nodes
     s = ref.blade.s
     return [
@@ -91,9 +91,9 @@ def test_partial_file_keeps_reference_values(tmp_path: Path) -> None:
     path = tmp_path / "p.toml"
     path.write_text("[screen]\ncurvature = 0.8\n\n[run]\nload = 20\n")
     d = Design.from_toml(path)
-    assert d == Design.reference().with_overrides({"screen.curvature": 0.8, "load": 20.0})
+    assert d == Design.paper_chain().with_overrides({"screen.curvature": 0.8, "load": 20.0})
     path.write_text("")
-    assert Design.from_toml(path) == Design.reference()
+    assert Design.from_toml(path) == Design.paper_chain()
 
 
 def test_designed_precurvature_follows_the_node_count(tmp_path: Path) -> None:
@@ -137,14 +137,14 @@ def test_toml_writer_values_read_back() -> None:
 
 
 def test_replace_by_dotted_name() -> None:
-    ref = Design.reference()
+    ref = Design.paper_chain()
     assert ref.replace("screen.curvature", 0.4).screen == wiperrs.Screen.arc(0.4)
     assert ref.replace("load", 20.0).load == 20.0
     assert ref.replace("run.load", 20.0) == ref.replace("load", 20.0)
     assert ref.replace("blade.ei", 0.2).blade.ei == 0.2
     assert ref.replace("lip.mass", 0.2).lip.mass == 0.2
     assert ref.replace("friction.g1", 0.3).friction.g1 == 0.3  # type: ignore[union-attr]
-    lip = dataclasses.replace(wiperrs.Lip.reference(), damping=0.0)
+    lip = dataclasses.replace(wiperrs.Lip.paper_chain(), damping=0.0)
     assert ref.replace("lip", lip).lip is lip
     heights = ref.replace("screen.heights", np.zeros(ref.blade.n_nodes))
     assert heights.screen.kind == "heights"
@@ -153,7 +153,7 @@ def test_replace_by_dotted_name() -> None:
 
 
 def test_overrides_together() -> None:
-    d = Design.reference().with_overrides({"friction.mu_c": 0.2, "friction.law": "coulomb"})
+    d = Design.paper_chain().with_overrides({"friction.mu_c": 0.2, "friction.law": "coulomb"})
     assert d.friction == wiperrs.Coulomb(0.2)
     assert "friction.mu_c" in d.parameter_names()
     assert "friction.g1" not in d.parameter_names()
@@ -162,7 +162,7 @@ def test_overrides_together() -> None:
 @pytest.mark.parametrize("name", ["blade.eii", "screen.radius", "friction.mu_c", "zzz",
                                   "lip", "run.nodes", "blade"])
 def test_unknown_names_are_listed(name: str) -> None:
-    ref = Design.reference()
+    ref = Design.paper_chain()
     if name in ("lip", "blade"):  # a whole component must be the right object
         with pytest.raises(InputError, match=f"{name} must be a wiperrs"):
             ref.replace(name, 1.0)
@@ -173,7 +173,7 @@ def test_unknown_names_are_listed(name: str) -> None:
 
 
 def test_override_values_are_validated() -> None:
-    ref = Design.reference()
+    ref = Design.paper_chain()
     with pytest.raises(InputError,
                        match=r"\[blade\] ei = -1.0 is invalid: allowed 0.0001 to 1000 N m\^2"):
         ref.replace("blade.ei", -1.0)
@@ -195,7 +195,7 @@ def test_override_values_are_validated() -> None:
 
 
 def test_design_validates_its_fields() -> None:
-    ref = Design.reference()
+    ref = Design.paper_chain()
     with pytest.raises(InputError, match=r"sample_rate = 3000\.0 is invalid: 1/dt"):
         dataclasses.replace(ref, sample_rate=3000.0)
     with pytest.raises(InputError, match=r"dt = 2\.0 is invalid: allowed <= t_end"):

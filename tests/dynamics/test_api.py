@@ -25,7 +25,7 @@ FORCE *= 15.0 / FORCE.sum()
 def sim(**kw: Any) -> w.Simulation:
     args: dict[str, Any] = {
         "normal_force": FORCE, "radius": RADIUS, "omega": 1.0, "t_end": 0.02,
-        "lip": w.Lip.reference(), "friction": w.Stribeck.reference(), "dt": 1e-4,
+        "lip": w.Lip.paper_chain(), "friction": w.Stribeck.reference(), "dt": 1e-4,
         "sample_rate": 1000.0,
     }
     args.update(kw)
@@ -110,7 +110,7 @@ def test_runs_are_bit_identical_and_keep_their_inputs() -> None:
     a, b = sim(method="dopri5"), sim(method="dopri5")
     np.testing.assert_array_equal(a.x, b.x)
     np.testing.assert_array_equal(sim().v, sim().v)
-    assert a.method == "dopri5" and a.lip == w.Lip.reference()
+    assert a.method == "dopri5" and a.lip == w.Lip.paper_chain()
     assert a.node_length == pytest.approx(DS)
     assert a.isa in ("avx512", "avx2", "baseline")
     assert a.energy is None and a.rejected_steps >= 0 and a.steps > 0
@@ -119,7 +119,7 @@ def test_runs_are_bit_identical_and_keep_their_inputs() -> None:
 def test_initial_conditions() -> None:
     free = sim(normal_force=np.zeros(N), x0=np.full(N, 1e-4), v0=np.zeros(N))
     # Uniform displacement, no friction: every node oscillates at the node frequency.
-    lip = w.Lip.reference()
+    lip = w.Lip.paper_chain()
     w0 = np.sqrt(lip.stiffness / lip.mass)
     zeta = lip.damping / (2.0 * np.sqrt(lip.stiffness * lip.mass))
     wd = w0 * np.sqrt(1 - zeta**2)

@@ -97,7 +97,7 @@ def test_free_chain_eigenfrequencies_from_the_spectrum() -> None:
 def test_reference_lip_values_follow_their_derivations() -> None:
     # wiperrs.reference: node mass = blade body per metre, lip spring from the hinged flap,
     # damping ratio = half the loss factor, coupling = the flap's twist G t^3 / (3 l).
-    lip = w.Lip.reference()
+    lip = w.Lip.paper_chain()
     ref = w.reference
     assert lip.node_frequency == pytest.approx(np.sqrt(1e4 / 0.15) / (2 * np.pi))
     m, k, c, kc, cc = lip.node_values(0.65 / 307)

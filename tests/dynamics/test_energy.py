@@ -24,7 +24,7 @@ FORCE /= FORCE.sum() / 15.0
 
 @pytest.mark.parametrize("method", ["rk4", "dopri5"])
 def test_diagnostics_close_the_balance(method: str) -> None:
-    sim = w.simulate(FORCE, RADIUS, 1.0, 0.2, lip=w.Lip.reference(),
+    sim = w.simulate(FORCE, RADIUS, 1.0, 0.2, lip=w.Lip.paper_chain(),
                      friction=w.Stribeck.reference(), dt=2e-5, sample_rate=1e4,
                      method=method, rtol=1e-9, atol=1e-13, energy=True)  # type: ignore[arg-type]
     e = sim.energy
@@ -39,7 +39,7 @@ def test_diagnostics_close_the_balance(method: str) -> None:
 def test_balance_from_the_recorded_trajectory() -> None:
     # Independent of the diagnostics: power sum_i mu(V_i - v_i) N_i v_i from the samples,
     # integrated by the trapezoid rule; stored energy from x and v.
-    lip, law = w.Lip.reference(), w.Stribeck.reference()
+    lip, law = w.Lip.paper_chain(), w.Stribeck.reference()
     sim = w.simulate(FORCE, RADIUS, 1.0, 0.1, lip=lip, friction=law, dt=1e-5,
                      sample_rate=1e5, energy=True)
     m, k, c, kc, cc = lip.node_values(DS)

@@ -26,7 +26,7 @@ FORCE = np.full(N, 15.0 / N)
 def sim(**kw: Any) -> w.Simulation:
     args: dict[str, Any] = {
         "normal_force": FORCE, "radius": RADIUS, "omega": 1.0, "t_end": 0.01,
-        "lip": w.Lip.reference(), "friction": w.Stribeck.reference(), "dt": 1e-4,
+        "lip": w.Lip.paper_chain(), "friction": w.Stribeck.reference(), "dt": 1e-4,
         "sample_rate": 1000.0,
     }
     args.update(kw)
@@ -111,7 +111,7 @@ def test_bad_friction_parameters() -> None:
 
 
 def test_stability_guard_names_the_largest_stable_dt() -> None:
-    limit = w.stable_dt(FORCE, RADIUS, lip=w.Lip.reference(), friction=w.Stribeck.reference())
+    limit = w.stable_dt(FORCE, RADIUS, lip=w.Lip.paper_chain(), friction=w.Stribeck.reference())
     over = 1.02 * limit
     with pytest.raises(StabilityError, match="largest stable dt is") as info:
         sim(dt=over, sample_rate=1.0 / over, t_end=0.01)
@@ -126,7 +126,7 @@ def test_stability_guard_names_the_largest_stable_dt() -> None:
 
 
 def test_limit_follows_the_friction_slope_and_the_chain() -> None:
-    lip, law = w.Lip.reference(), w.Stribeck.reference()
+    lip, law = w.Lip.paper_chain(), w.Stribeck.reference()
     m, k, c, _, cc = lip.node_values(DS)
     rate = (c + law.slope_bounds()[1] * FORCE.max() + cc * (2 + 2 * np.cos(np.pi / N))) / m
     assert w.stable_dt(FORCE, RADIUS, lip=lip, friction=law) == pytest.approx(2.78 / rate)

@@ -29,7 +29,7 @@ def reference() -> tuple[np.ndarray, np.ndarray]:
     """DOP853 on an independent NumPy right-hand side (np.tanh, textbook Makkar law)."""
     force, radius, ds = setup()
     n = force.size
-    m, k, c, kc, cc = w.Lip.reference().node_values(ds)
+    m, k, c, kc, cc = w.Lip.paper_chain().node_values(ds)
     g1, g2, g3, g4, g5, g6 = 0.25, 100.0, 10.0, 0.1, 100.0, 0.01
 
     def lap(x: np.ndarray) -> np.ndarray:
@@ -55,7 +55,7 @@ def reference() -> tuple[np.ndarray, np.ndarray]:
 
 def run(**kw: object) -> w.Simulation:
     force, radius, _ = setup()
-    return w.simulate(force, radius, 1.0, T_END, lip=w.Lip.reference(),
+    return w.simulate(force, radius, 1.0, T_END, lip=w.Lip.paper_chain(),
                       friction=w.Stribeck.reference(), sample_rate=FS, **kw)  # type: ignore[arg-type]
 
 

@@ -24,7 +24,7 @@ import faultlib as fl
 import numpy as np
 import wiperrs
 from wiperrs import *
-lip, law = Lip.reference(), Stribeck.reference()
+lip, law = Lip.paper_chain(), Stribeck.reference()
 r308 = np.linspace(0.1, 0.75, 308)
 
 
@@ -59,7 +59,7 @@ CASES = [
     ("analysis.spectrum(n_fft=10**11)", "analysis.spectrum(np.ones(64), sample_rate=1.0, "
      "n_fft=10**11)", ("n_fft",)),
     ("Lip.mode_frequencies(10**12)", "lip.mode_frequencies(10**12, 1e-3)", ("n_nodes",)),
-    ("sweep(t_end=1e6)", "sweep_error(wiperrs.sweep(Design.reference(), grid={'t_end': "
+    ("sweep(t_end=1e6)", "sweep_error(wiperrs.sweep(Design.paper_chain(), grid={'t_end': "
      "[1e6]}, progress=False))", ("t_end",)),
 ]
 

@@ -53,7 +53,7 @@ FORCE = np.full(5, 0.05)
 
 
 def _small_design() -> Design:
-    return Design.reference().with_overrides({"blade.n_nodes": 31, "t_end": 0.02})
+    return Design.paper_chain().with_overrides({"blade.n_nodes": 31, "t_end": 0.02})
 
 
 # ------------------------------------------------------------- 1. wrong exception types
@@ -65,7 +65,7 @@ def _small_design() -> Design:
     lambda: Stribeck(10**309, 1, 1, 1, 1, 1),
     lambda: Screen.arc(-(10**400)),
     lambda: solve_contact(REF, Screen.arc(0.5), 10**309),
-    lambda: simulate(FORCE, CHAIN, 1.0, 10**309, lip=Lip.reference(),
+    lambda: simulate(FORCE, CHAIN, 1.0, 10**309, lip=Lip.paper_chain(),
                      friction=Stribeck.reference(), dt=1e-4, sample_rate=1000.0),
     lambda: analysis.spectrum(np.ones(8), sample_rate=10**309),
 ])
@@ -104,7 +104,7 @@ def test_a_huge_node_count_is_an_input_error_with_the_size() -> None:
     with pytest.raises(InputError, match=r"n_nodes = 1000000000000 is invalid: allowed 3 to "):
         REF.with_(n_nodes=10**12, precurvature=0.0)
     with pytest.raises(InputError, match="n_nodes"):
-        Lip.reference().mode_frequencies(10**12, 1e-3)
+        Lip.paper_chain().mode_frequencies(10**12, 1e-3)
 
 
 class _SlowSolver:
@@ -173,7 +173,7 @@ def test_deeply_nested_toml_is_an_input_error(tmp_path: Path,
 def test_stable_dt_on_an_empty_force_table_is_an_input_error() -> None:
     # Before: numpy's "zero-size array to reduction operation maximum".
     with pytest.raises(InputError, match="normal_force times must hold at least one time"):
-        stable_dt((np.array([]), np.zeros((0, 5))), CHAIN, lip=Lip.reference(),
+        stable_dt((np.array([]), np.zeros((0, 5))), CHAIN, lip=Lip.paper_chain(),
                   friction=Stribeck.reference())
 
 
@@ -184,7 +184,7 @@ def test_stable_dt_on_an_empty_force_table_is_an_input_error() -> None:
     lambda: Screen.varying(np.full(308, 0.5 + 0.1j)),
     lambda: Screen.arc(np.complex128(0.5 + 1j)),
     lambda: REF.with_(precurvature=np.full(308, 1 + 1j)),
-    lambda: simulate(FORCE + 0j, CHAIN, 1.0, 0.01, lip=Lip.reference(),
+    lambda: simulate(FORCE + 0j, CHAIN, 1.0, 0.01, lip=Lip.paper_chain(),
                      friction=Stribeck.reference(), dt=1e-4, sample_rate=1000.0),
     lambda: analysis.uniformity(np.array([1.0, 2.0 + 1j])),
     lambda: analysis.spectrum(np.ones(8) * 1j, sample_rate=10.0),
@@ -198,7 +198,7 @@ def test_complex_values_are_refused(make: Any) -> None:
 
 @pytest.mark.parametrize("make", [
     lambda m: Screen.varying(m(308)),
-    lambda m: simulate(m(5), CHAIN, 1.0, 0.01, lip=Lip.reference(),
+    lambda m: simulate(m(5), CHAIN, 1.0, 0.01, lip=Lip.paper_chain(),
                        friction=Stribeck.reference(), dt=1e-4, sample_rate=1000.0),
     lambda m: analysis.peak_to_peak(np.arange(8.0), m(8)),
     lambda m: Stribeck.reference().mu(m(4)),
@@ -277,7 +277,7 @@ def test_strings_and_bools_are_not_numbers() -> None:
     with pytest.raises(InputError, match="load = True is invalid: allowed a real number"):
         solve_contact(REF, Screen.arc(0.5), True)
     with pytest.raises(InputError, match="energy must be True or False"):
-        simulate(FORCE, CHAIN, 1.0, 0.01, lip=Lip.reference(), friction=Stribeck.reference(),
+        simulate(FORCE, CHAIN, 1.0, 0.01, lip=Lip.paper_chain(), friction=Stribeck.reference(),
                  dt=1e-4, sample_rate=1000.0, energy="no")  # type: ignore[arg-type]
 
 
@@ -555,7 +555,7 @@ def test_the_reference_and_named_cases_are_inside_the_envelope() -> None:
 
 def test_simulate_refuses_an_output_too_large_and_absurd_step_counts(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    lip, law = Lip.reference(), Stribeck.reference()
+    lip, law = Lip.paper_chain(), Stribeck.reference()
     r = np.linspace(0.1, 0.75, 308)
     with pytest.raises(InputError, match=r"the output of 2000000001 samples x 308 recorded "
                                          r"nodes would need 9\.\d+e\+12 bytes"):

@@ -62,10 +62,10 @@ def small_blade(**changes: Any) -> Blade:
 
 
 BLADE = small_blade()
-LIP, LAW = Lip.reference(), Stribeck.reference()
+LIP, LAW = Lip.paper_chain(), Stribeck.reference()
 RADIUS = np.linspace(0.1, 0.2, CHAIN)
 FORCE = np.full(CHAIN, 0.05)
-DESIGN = Design.reference().with_overrides({"blade.n_nodes": N, "t_end": 0.02})
+DESIGN = Design.paper_chain().with_overrides({"blade.n_nodes": N, "t_end": 0.02})
 
 
 # ---------------------------------------------------------------------------- checks
@@ -170,7 +170,7 @@ class Target:
 
 
 OBJECTS = [("None", None), ("0.5", 0.5), ("'abc'", "abc"), ("object()", fl._Opaque()),
-           ("a Lip", Lip.reference()), ("a Screen", Screen.arc(0.5))]
+           ("a Lip", Lip.paper_chain()), ("a Screen", Screen.arc(0.5))]
 RUN = ("load", "attachment", "omega", "t_end", "dt", "sample_rate")
 
 

@@ -57,7 +57,7 @@ os._exit(0)  # an executor's running tasks are not waited for
 """
 
 REFERENCE = """
-design = Design.reference()
+design = Design.paper_chain()
 contact = solve_contact(design.blade, design.screen, design.load)
 # Warm up: the first sweep imports pandas and tqdm (about a second), which a signal would
 # interrupt instead of the work under test.

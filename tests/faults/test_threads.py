@@ -80,7 +80,7 @@ def test_concurrent_batches_equal_serial_ones() -> None:
 
 
 def test_concurrent_simulations_with_one_law_equal_serial_ones() -> None:
-    law, lip = Stribeck.reference(), Lip.reference()
+    law, lip = Stribeck.reference(), Lip.paper_chain()
     r = np.linspace(0.1, 0.2, 9)
 
     def job(k: int) -> Any:
@@ -96,7 +96,7 @@ def test_concurrent_simulations_with_one_law_equal_serial_ones() -> None:
 
 @pytest.mark.parametrize("executor", [False, True])
 def test_concurrent_sweeps_on_one_design_equal_serial_ones(executor: bool) -> None:
-    base = Design.reference().with_overrides({"blade.n_nodes": 31, "t_end": 0.05})
+    base = Design.paper_chain().with_overrides({"blade.n_nodes": 31, "t_end": 0.05})
 
     def job(k: int) -> Any:
         grid = {"load": [10.0 + k, 15.0 + k], "attachment": [0.45, 0.55]}

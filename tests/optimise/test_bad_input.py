@@ -31,19 +31,19 @@ pytestmark = pytest.mark.filterwarnings("ignore::wiperrs.errors.ValidityWarning"
 ])
 def test_bad_arguments_are_named(kwargs: dict[str, object], words: str) -> None:
     with pytest.raises(InputError, match=None) as err:
-        wiperrs.optimise_blade(wiperrs.Design.reference(), progress=False, **kwargs)
+        wiperrs.optimise_blade(wiperrs.Design.paper_chain(), progress=False, **kwargs)
     assert words in str(err.value)
 
 
 def test_a_callable_returning_nan_is_refused() -> None:
     with pytest.raises(InputError, match="returned nan"):
-        wiperrs.optimise_blade(wiperrs.Design.reference(), objective=lambda c: float("nan"),
+        wiperrs.optimise_blade(wiperrs.Design.paper_chain(), objective=lambda c: float("nan"),
                                progress=False)
 
 
 def test_a_callable_returning_a_wrong_gradient_shape_is_refused() -> None:
     with pytest.raises(InputError, match="finite values"):
-        wiperrs.optimise_blade(wiperrs.Design.reference(),
+        wiperrs.optimise_blade(wiperrs.Design.paper_chain(),
                                objective=lambda c: (1.0, np.ones(3)), progress=False)
 
 

@@ -19,7 +19,7 @@ def _off_design() -> wiperrs.Design:
     """The reference on a screen it was not designed for: its pressure is uneven there (on
     its design screen it is uniform, every node ties for the smallest compression and the
     smooth minimum is at its most curved, which no difference step resolves to 1e-6)."""
-    return dataclasses.replace(wiperrs.Design.reference(), screen=wiperrs.Screen.arc(0.3))
+    return dataclasses.replace(wiperrs.Design.paper_chain(), screen=wiperrs.Screen.arc(0.3))
 
 
 def _problem(design: wiperrs.Design, vary: tuple[str, ...], objective: object,
@@ -71,7 +71,7 @@ def test_an_ei_profile_and_a_weighted_objective() -> None:
 
 
 def test_knots_per_element_on_a_screen_the_blade_lifts_off() -> None:
-    d = wiperrs.Design.reference()
+    d = wiperrs.Design.paper_chain()
     d = dataclasses.replace(d, screen=wiperrs.Screen.arc(0.6))
     problem = _problem(d, ("precurvature",), "uniform-pressure", knots="element")
     e = problem.evaluate(problem.vector.start)
@@ -84,7 +84,7 @@ def test_knots_per_element_on_a_screen_the_blade_lifts_off() -> None:
 
 
 def test_the_growth_rate_sensitivity_against_differences_of_the_forces() -> None:
-    d = wiperrs.Design.reference()
+    d = wiperrs.Design.paper_chain()
     contact = wiperrs.solve_contact(d.blade, d.screen, d.load, d.attachment)
     omega = 1.0  # unstable here: the rightmost mode is a chatter mode
     case = Case(force=contact.force, pressure=contact.pressure,
@@ -107,7 +107,7 @@ def test_the_growth_rate_sensitivity_against_differences_of_the_forces() -> None
 
 
 def test_a_callable_objective_by_differences_and_by_its_own_gradient() -> None:
-    d = wiperrs.Design.reference()
+    d = wiperrs.Design.paper_chain()
 
     def heel_share(c: wiperrs.Contact) -> float:
         return float(c.force[:30].sum() / c.force.sum())

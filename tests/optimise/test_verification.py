@@ -13,7 +13,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::wiperrs.errors.ValidityWarning"
 
 @pytest.fixture(scope="module")
 def reference() -> wiperrs.Design:
-    return wiperrs.Design.reference()
+    return wiperrs.Design.paper_chain()
 
 
 def _uniform_reaction_gap(design: wiperrs.Design) -> np.ndarray:

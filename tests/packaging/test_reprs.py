@@ -15,7 +15,7 @@ MAX_REPR = 2000
 
 @pytest.fixture(scope="module")
 def result() -> wiperrs.RunResult:
-    design = wiperrs.Design.reference().replace("t_end", 0.05)
+    design = wiperrs.Design.paper_chain().replace("t_end", 0.05)
     return wiperrs.run(design, energy=True)
 
 

@@ -30,7 +30,7 @@ def _round_trip(ds: xr.Dataset, path: Path) -> xr.Dataset:
 
 @pytest.fixture(scope="module")
 def design() -> wiperrs.Design:
-    return wiperrs.Design.reference().replace("t_end", 0.05)
+    return wiperrs.Design.paper_chain().replace("t_end", 0.05)
 
 
 def test_contact_dataset(design: wiperrs.Design, tmp_path: Path) -> None:

@@ -21,7 +21,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::wiperrs.errors.ValidityWarning"
 @pytest.fixture(scope="module")
 def base() -> Design:
     # Short runs: the sweep's machinery, not the physics, is under test here.
-    return Design.reference().with_overrides({"t_end": 0.05, "sample_rate": 2000.0})
+    return Design.paper_chain().with_overrides({"t_end": 0.05, "sample_rate": 2000.0})
 
 
 GRID = {"load": [10.0, 20.0], "screen.curvature": [0.2, 0.8], "attachment": [0.42, 0.58]}

@@ -12,7 +12,7 @@ distributed = pytest.importorskip("distributed")
 
 
 def test_dask_local_cluster_sweep_equals_local() -> None:
-    base = Design.reference().with_overrides({"t_end": 0.05})
+    base = Design.paper_chain().with_overrides({"t_end": 0.05})
     grid = {"load": [10.0, 15.0, 20.0], "screen.curvature": [0.2, 0.8]}
     local = sweep(base, grid=grid, progress=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,

@@ -54,7 +54,7 @@ def test_a_step_beyond_the_stability_limit_names_the_largest_stable_dt() -> None
 
 
 def test_the_design_supplies_the_pieces_and_keywords_win() -> None:
-    design = Design.reference()
+    design = Design.paper_chain()
     a = simulate_wipe(design, SURFACE, PATTERN, 0.1, progress=False, spectrum=False)
     assert a.sample_rate == design.sample_rate and a.dt == design.dt
     small = Blade.reference().with_(n_nodes=101, precurvature=0.9)

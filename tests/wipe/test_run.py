@@ -107,7 +107,7 @@ def test_record_and_reductions_only() -> None:
 def test_the_chain_matches_scipy_on_a_small_blade() -> None:
     # 13 nodes: a chain SciPy integrates to high accuracy, with the same N(theta(t)), omega(t).
     blade = Blade.reference().with_(n_nodes=13, precurvature=0.9)
-    lip = Lip.reference()
+    lip = Lip.paper_chain()
     law = Stribeck.reference()
     pattern = WipePattern(ARC, 90.0)
     arc = contact_through_arc(blade, SURFACE, pattern, cases.NOMINAL_LOAD, n_angles=61)

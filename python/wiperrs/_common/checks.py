@@ -315,3 +315,11 @@ def _magnitude(n: int) -> str:
         return f"{float(n):.3g}"
     digits = str(n)
     return f"{digits[0]}.{digits[1:3]}e+{len(digits) - 1}"
+
+
+def chain_only(design: Any, what: str) -> None:
+    """Refuse a design with a body where ``what`` integrates the paper's chain only."""
+    if getattr(design, "body", None) is not None:
+        raise InputError(f"{what} takes the paper's chain only for now (the design has a "
+                         "body): use wiperrs.Design.paper_chain(), or give the design "
+                         "body=None and the chain's lip (wiperrs.Lip.paper_chain())")

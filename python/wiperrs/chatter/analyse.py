@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .._common.checks import array1, finite, integer_at_least, positive
+from .._common.checks import array1, chain_only, finite, integer_at_least, positive
 from .._common.types import FloatArray
 from ..dynamics.friction import check_law
 from ..dynamics.lip import Lip
@@ -70,7 +70,7 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
     Examples
     --------
     >>> import numpy as np, wiperrs
-    >>> lip, law = wiperrs.Lip.reference(), wiperrs.Stribeck.reference()
+    >>> lip, law = wiperrs.Lip.paper_chain(), wiperrs.Stribeck.reference()
     >>> one = wiperrs.chatter.analyse_forces([0.03], [0.12], 1.0, lip=lip, friction=law,
     ...                                      node_length=0.65 / 307)
     >>> one.growth_rate.size, one.unstable
@@ -106,7 +106,7 @@ def analyse(design: Design, *, contact: Contact | None = None, omega: float | No
     Examples
     --------
     >>> import wiperrs
-    >>> st = wiperrs.chatter.analyse(wiperrs.Design.reference(), modes=6)
+    >>> st = wiperrs.chatter.analyse(wiperrs.Design.paper_chain(), modes=6)
     >>> st.growth_rate.size, st.unstable     # stable at the mean wiping speed
     (6, False)
     """
@@ -115,6 +115,7 @@ def analyse(design: Design, *, contact: Contact | None = None, omega: float | No
 
     if not isinstance(design, Design):
         raise InputError(f"design must be a wiperrs.Design, got {type(design).__name__}")
+    chain_only(design, "chatter.analyse")
     c = contact if contact is not None else solve_contact(design.blade, design.screen,
                                                           design.load, design.attachment)
     if c.force.size != design.blade.n_nodes:

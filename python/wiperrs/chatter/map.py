@@ -120,7 +120,7 @@ def map(base: Design, grid: Mapping[str, Sequence[Any]], *, modes: int = 6,
     Examples
     --------
     >>> import wiperrs
-    >>> base = wiperrs.Design.reference()
+    >>> base = wiperrs.Design.paper_chain()
     >>> df = wiperrs.chatter.map(base, {"omega": [0.8, 2.4], "load": [10.0]}, progress=False)
     >>> (df["max_growth_rate"] > 0).tolist()
     [True, False]
@@ -132,6 +132,7 @@ def map(base: Design, grid: Mapping[str, Sequence[Any]], *, modes: int = 6,
 
     if not isinstance(base, Design):
         raise InputError(f"base must be a wiperrs.Design, got {type(base).__name__}")
+    checks.chain_only(base, "chatter.map")
     if not isinstance(grid, Mapping):
         raise InputError(f"grid must be a mapping of parameter name to values, got "
                          f"{type(grid).__name__}")

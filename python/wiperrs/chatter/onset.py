@@ -32,7 +32,7 @@ def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float =
     Examples
     --------
     >>> import wiperrs
-    >>> w = wiperrs.chatter.onset(wiperrs.Design.reference(), "omega", (0.5, 3.0), tol=1e-4)
+    >>> w = wiperrs.chatter.onset(wiperrs.Design.paper_chain(), "omega", (0.5, 3.0), tol=1e-4)
     >>> 1.0 < w < 2.5       # below this wiping speed the heel's chatter grows
     True
     """

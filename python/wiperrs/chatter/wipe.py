@@ -131,10 +131,11 @@ def through_wipe(design: Design, surface: Surface, pattern: WipePattern, *,
     stroke (default :data:`DEFAULT_ANGLES`): each then stands for the same share of the
     wipe, and they gather near the reversals, where |omega| changes fast.
     """
-    from .._common.checks import integer_at_least
+    from .._common.checks import chain_only, integer_at_least
     from ..wipe.arc import contact_through_arc
     from ..wipe.pattern import WipePattern
 
+    chain_only(design, "chatter.through_wipe")
     if not isinstance(pattern, WipePattern):
         raise InputError(f"pattern must be a wiperrs.WipePattern, got {type(pattern).__name__}")
     k = integer_at_least("modes", modes, 1)

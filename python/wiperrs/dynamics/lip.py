@@ -1,4 +1,6 @@
-"""The lip of the blade as a chain of mass–spring–damper nodes (per-unit-length properties)."""
+"""The lip of the blade as a chain of mass–spring–damper nodes (per-unit-length properties):
+on a fixed body (the paper's chain) or tied to a moving :class:`~wiperrs.Body` (the blade in
+motion)."""
 
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ from .._common.types import FloatArray
 # Physically meaningful ranges of the lip's per-length properties (SI), each a factor of a
 # thousand or more beyond the reference lip on both sides. Outside them the per-node values
 # overflow (a 1e308 N coupling over a 2 mm node is infinite) and no time step is stable.
-#: Mass per length (kg/m): the reference lip is 0.15.
+#: Mass per length (kg/m): the reference lip tip is 2.6e-3, the paper's chain 0.15.
 MASS_RANGE = (1e-6, 1e3)
 #: Stiffness per length to the rest position (N/m^2): the reference is 1e4.
 STIFFNESS_RANGE = (1e-3, 1e12)
@@ -78,9 +80,35 @@ class Lip:
 
     @classmethod
     def reference(cls) -> Lip:
-        """The reference lip: the blade body per metre riding on the lip's tangential spring.
+        """The reference lip of the blade in motion: the lip tip on its hinge, tied to the
+        body (:class:`~wiperrs.Body`), with the friction on it. Every value and its source
+        is in :mod:`wiperrs.reference`; in short:
 
-        Every value and its source is in :mod:`wiperrs.reference`; in short:
+        - ``mass = 2.6e-3`` kg/m (derived: the flap, 1.5 x 4 mm of rubber at 1300 kg/m³,
+          rotating on its hinge carries a third of its 7.8e-3 kg/m at the tip);
+        - ``stiffness = 1e4`` N/m² (derived: the lip neck as a hinge in series with the flap,
+          G = 1.2 MPa, 0.6–1.8e4): the tie between tip and body; the tip then rings at
+          312 Hz on the body (the 0.2–1 kHz of a rubber flap);
+        - damping ratio 5 % at that frequency (estimate: half a rubber loss factor of 0.1),
+          ``damping = 0.51`` N s/m²;
+        - ``coupling_stiffness = 0.34`` N (derived: the twist of the lip flap,
+          ``G t³ / (3 l)``), with stiffness-proportional ``coupling_damping``.
+
+        For the paper's single-layer chain (no body) use :meth:`paper_chain`.
+        """
+        return cls(
+            mass=reference.LIP_TIP_MASS,
+            stiffness=reference.LIP_TIP_STIFFNESS,
+            damping=reference.LIP_TIP_DAMPING,
+            coupling_stiffness=reference.COUPLING_STIFFNESS,
+            coupling_damping=reference.LIP_TIP_COUPLING_DAMPING,
+        )
+
+    @classmethod
+    def paper_chain(cls) -> Lip:
+        """The lip of the paper's single-layer chain: the blade body per metre riding on the
+        lip's tangential spring (no :class:`~wiperrs.Body`). Every value and its source is in
+        :mod:`wiperrs.reference`; in short:
 
         - ``mass = 0.15`` kg/m (derived: a 600 mm flat blade weighs 101 g; the node mass is
           the blade body on the lip spring, not the rubber flap alone, which would ring at
@@ -93,6 +121,9 @@ class Lip:
         - ``coupling_stiffness = 0.34`` N (derived: the twist of the lip flap,
           ``G t³ / (3 l)``), with stiffness-proportional ``coupling_damping`` (same loss
           factor).
+
+        Use it to reproduce the paper; the two-layer :meth:`reference` with a body is the
+        physically consistent blade.
         """
         return cls(
             mass=reference.LIP_MASS,

@@ -1,12 +1,17 @@
-"""Lip dynamics: the chain of mass–spring–dampers on conveyors, integrated by the Rust core.
+"""Lip dynamics: the chain of mass–spring–dampers on conveyors, and the blade in motion (a
+body carrying the lip), integrated by the Rust core.
 
-For node ``i`` (displacement ``x_i`` in the wiping direction)::
+The paper's chain (``body=None``), for node ``i`` (displacement ``x_i`` in the wiping
+direction)::
 
     m x_i'' + c x_i' + k x_i + k_c (2x_i - x_{i-1} - x_{i+1}) + c_c (2x_i' - x_{i-1}' - x_{i+1}')
         = mu(V_i - x_i') N_i,     V_i = omega(t) r_i,
 
 with free ends (the end nodes have one neighbour) and per-node values from the per-length
-:class:`~wiperrs.Lip`. See :func:`simulate`.
+:class:`~wiperrs.Lip`. With a :class:`~wiperrs.Body` the lip tip ``x`` is tied to the body
+``y`` (see :mod:`wiperrs.dynamics.body`): node ``i`` stands for its cell of the blade
+(``ds`` inside, ``ds/2`` at the ends, the weights of the contact forces), and the body is kept
+in its modes up to :attr:`~wiperrs.Body.mode_cutoff`. See :func:`simulate`.
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ from .._common.checks import (
 )
 from .._common.types import FloatArray
 from ..errors import InputError
+from .body import Body, check_body, check_support
 from .friction import FrictionLaw, check_law
 from .lip import Lip, node_length_checked
 
@@ -74,9 +80,12 @@ class EnergyBalance:
     friction_work
         Work done by friction on the lip since t = 0, ``∫ sum_i mu N_i x_i' dt``.
     dissipated
-        Energy taken by the dampers since t = 0, ``∫ sum (c x'^2 + c_c (Δx')^2) dt``.
+        Energy taken by the dampers since t = 0, ``∫ sum (c x'^2 + c_c (Δx')^2) dt`` (with a
+        body also the tie ``c_l (x' - y')^2``, the body's own and the arm's damping).
     stored
-        Kinetic plus elastic energy ``sum m x'^2/2 + k x^2/2 + k_c/2 sum (Δx)^2``.
+        Kinetic plus elastic energy ``sum m x'^2/2 + k x^2/2 + k_c/2 sum (Δx)^2`` (with a
+        body both layers' kinetic energy, the tie ``k_l (x - y)^2 / 2``, the bending and
+        the arm's spring).
     """
 
     friction_work: FloatArray
@@ -127,8 +136,19 @@ class Simulation:
         The inputs (``normal_force`` and ``radius`` as validated arrays; a force table as
         ``(times, forces)``).
     warnings
-        Where the run leaves the linear lip model (:func:`wiperrs.validity.dynamics_warnings`):
-        empty when it stays inside.
+        Where the run leaves the linear lip model (:func:`wiperrs.validity.dynamics_warnings`;
+        with a body the lip's travel is the tip's relative to the body): empty when it stays
+        inside.
+    body
+        The body that carried the lip (``None``: the paper's chain).
+    support
+        Where the arm held the body, ``(s_start, s_end)`` (m from the heel; ``None`` without
+        a body).
+    body_x, body_v
+        The body's displacement (m) and velocity (m/s) at the recorded nodes, the shape of
+        ``x`` (``None`` without a body).
+    body_modes
+        The body modes the run kept (those up to ``body.mode_cutoff``; 0 without a body).
     """
 
     t: FloatArray
@@ -152,6 +172,11 @@ class Simulation:
     rtol: float
     atol: float
     warnings: tuple[str, ...] = ()
+    body: Body | None = None
+    support: tuple[float, float] | None = None
+    body_x: FloatArray | None = None
+    body_v: FloatArray | None = None
+    body_modes: int = 0
 
     @property
     def n_nodes(self) -> int:
@@ -177,6 +202,22 @@ class Simulation:
     def velocity(self, node: int) -> FloatArray:
         """Velocity history of one node (m/s)."""
         out: FloatArray = self.v[:, self.column(node)]
+        return out
+
+    def body_displacement(self, node: int) -> FloatArray:
+        """The body's displacement history at one node (m); a run with a body only."""
+        if self.body_x is None:
+            raise InputError("this run has no body (the paper's chain): body_x is None")
+        out: FloatArray = self.body_x[:, self.column(node)]
+        return out
+
+    @property
+    def lip_travel(self) -> FloatArray:
+        """The lip's travel on what carries it (m, the shape of ``x``): ``x - body_x`` with a
+        body, ``x`` on the paper's fixed body. The flip-over limit applies to it."""
+        if self.body_x is None:
+            return self.x
+        out: FloatArray = self.x - self.body_x
         return out
 
     def plot(
@@ -240,6 +281,9 @@ class Simulation:
             ("normal force (N)", present.span(self._force_rows()) + " per node"),
             ("omega (rad/s)", _omega_text(self.omega)),
             ("lip", present.lip_text(self.lip)),
+            ("body", "none (the paper's chain)" if self.body is None else
+             f"{self.body!r}, held over s = {present.num(self.support[0])} to "  # type: ignore[index]
+             f"{present.num(self.support[1])} m, {self.body_modes} modes kept"),  # type: ignore[index]
             ("friction", repr(self.friction)),
             ("steps", steps),
             ("energy", energy),
@@ -266,7 +310,7 @@ class Simulation:
         Examples
         --------
         >>> import wiperrs
-        >>> design = wiperrs.Design.reference().replace("t_end", 0.05)
+        >>> design = wiperrs.Design.paper_chain().replace("t_end", 0.05)
         >>> sim = wiperrs.run(design, record=[0, -1]).simulation
         >>> ds = sim.to_xarray()
         >>> ds["x"].dims, ds["x"].attrs["units"], ds["s"].attrs["units"]
@@ -295,6 +339,11 @@ class Simulation:
                                     "normal force on the node")
         else:
             data["normal_force"] = (("node",), nf[rec], "N", "normal force on the node")
+        if self.body_x is not None and self.body_v is not None:
+            data["body_x"] = (("time", "node"), self.body_x, "m",
+                              "body displacement in the wiping direction")
+            data["body_v"] = (("time", "node"), self.body_v, "m/s",
+                              "body velocity in the wiping direction")
         if self.energy is not None:
             for name, text in (("friction_work", "work done by friction since t = 0"),
                                ("dissipated", "energy taken by the dampers since t = 0"),
@@ -308,6 +357,10 @@ class Simulation:
             "omega": _omega_attr(self.omega), **present.flat_attrs("lip", self.lip),
             **present.friction_attrs(self.friction),
         }
+        if self.body is not None and self.support is not None:
+            attrs.update(present.flat_attrs("body", self.body))
+            attrs.update({"support_start": self.support[0], "support_end": self.support[1],
+                          "body_modes": self.body_modes})
         return present.new_dataset(data, coords, attrs)
 
 
@@ -516,8 +569,13 @@ def simulate(
     atol: float = 1e-9,
     energy: bool = False,
     max_steps: int | None = None,
+    body: Body | None = None,
+    support: tuple[float, float] | None = None,
+    body_x0: ArrayLike | None = None,
+    body_v0: ArrayLike | None = None,
 ) -> Simulation:
-    """Simulate the lip chain from ``t = 0`` to ``t_end``.
+    """Simulate the lip chain (or, with a ``body``, the blade in motion) from ``t = 0`` to
+    ``t_end``.
 
     Parameters
     ----------
@@ -572,6 +630,17 @@ def simulate(
         dopri5 tolerances (relative >= 100 eps, absolute > 0).
     energy
         Also integrate the energy balance (friction work, dissipation, stored energy).
+    body
+        The body that carries the lip (:class:`~wiperrs.Body`): the lip is then the lip tip,
+        tied to the body by its ``stiffness`` and ``damping``; ``None`` (default): the paper's
+        chain on a fixed body (results bit-identical to a run without these arguments).
+    support
+        With a body, required: where the arm holds it, the connector's extent
+        ``(s_start, s_end)`` in m along the blade from the heel node (for a design,
+        :meth:`wiperrs.Design.support`).
+    body_x0, body_v0
+        With a body, its initial displacement (m) and velocity (m/s) per node (default rest),
+        projected on the kept modes (:attr:`~wiperrs.Body.mode_cutoff`).
 
     Returns
     -------
@@ -593,7 +662,7 @@ def simulate(
 
     >>> import numpy as np
     >>> import wiperrs
-    >>> d = wiperrs.Design.reference()
+    >>> d = wiperrs.Design.paper_chain()
     >>> contact = wiperrs.solve_contact(d.blade, d.screen, d.load, d.attachment)
     >>> sim = wiperrs.simulate(contact.force, d.blade.radius, 1.0, 0.05, lip=d.lip,
     ...                        friction=d.friction, dt=d.dt, sample_rate=d.sample_rate,
@@ -620,6 +689,8 @@ def simulate(
     energy = flag("energy", energy)
     stored_force, rows, force_times = _forces(normal_force, n)
     rec = node_indices("record", record, n)
+    body = check_body(body)
+    support, bx0, bv0 = _body_inputs(body, support, body_x0, body_v0, n, ds)
     n_steps = check_run_size(t_end, dt, sample_rate, n if rec is None else len(rec), energy)
     omega_kind, omega_values, omega_times, omega_spacing = _omega(omega, n_steps, dt)
     x0a = np.zeros(n) if x0 is None else array1("x0", x0, n)
@@ -648,6 +719,10 @@ def simulate(
         atol=atol,
         energy=energy,
         max_steps=_max_steps(max_steps, method),
+        body=None if body is None else body._spec(),
+        support=support,
+        body_x0=bx0,
+        body_v0=bv0,
     )
     t, x, v, en = out.t, out.x, out.v, out.energy
     assert x is not None and v is not None  # both were asked for
@@ -655,14 +730,36 @@ def simulate(
     balance = None if en is None else EnergyBalance(*en)
     nodes = np.arange(n, dtype=np.intp) if rec is None else np.array(rec, dtype=np.intp)
     speed = _omega_at(t, omega_kind, omega_values, omega_times, omega_spacing)
-    found = validity.dynamics_warnings(x, speed[:, None] * r[nodes][None, :] - v, nodes)
+    travel = x if out.body_x is None else x - out.body_x
+    found = validity.dynamics_warnings(travel, speed[:, None] * r[nodes][None, :] - v, nodes)
     validity.warn(found, "simulate")
     return Simulation(
         t=t, x=x, v=v, nodes=nodes, energy=balance, steps=steps, rejected_steps=rejected,
         isa=isa, normal_force=stored_force, radius=r, omega=omega, lip=lip, friction=law,
         t_end=t_end, dt=dt, sample_rate=sample_rate, method=method, node_length=ds,
-        rtol=rtol, atol=atol, warnings=found,
+        rtol=rtol, atol=atol, warnings=found, body=body, support=support,
+        body_x=out.body_x, body_v=out.body_v, body_modes=out.body_modes,
     )
+
+
+def _body_inputs(
+    body: Body | None, support: object, body_x0: ArrayLike | None, body_v0: ArrayLike | None,
+    n: int, ds: float,
+) -> tuple[tuple[float, float] | None, FloatArray | None, FloatArray | None]:
+    """The support and the body's initial state, checked (all ``None`` without a body)."""
+    if body is None:
+        for name, value in (("support", support), ("body_x0", body_x0), ("body_v0", body_v0)):
+            if value is not None:
+                raise InputError(f"{name} is only for a run with a body (body = None)")
+        return None, None, None
+    if support is None:
+        raise InputError("support = None is invalid with a body: give where the arm holds it, "
+                         "(s_start, s_end) in m along the blade from the heel (for a design: "
+                         "design.support())")
+    extent = check_support(support, max(ds * (n - 1), ds))
+    states = [None if a is None else np.ascontiguousarray(array1(name, a, n))
+              for name, a in (("body_x0", body_x0), ("body_v0", body_v0))]
+    return extent, states[0], states[1]
 
 
 def _max_steps(max_steps: int | None, method: str) -> int:
@@ -690,6 +787,8 @@ def stable_dt(
     lip: Lip,
     friction: FrictionLaw,
     node_length: float | None = None,
+    body: Body | None = None,
+    support: tuple[float, float] | None = None,
 ) -> float:
     """The largest RK4 time step :func:`simulate` accepts for these inputs (s).
 
@@ -697,19 +796,25 @@ def stable_dt(
     modes up to the top chain frequency ``sqrt((k + k_c (2 + 2 cos(pi/n))) / m)`` and real
     modes up to ``(c + max|mu'| N_max + 4 c_c) / m`` (damping and friction slope), against
     RK4's stability region (2.78 on the negative real axis, 2.8 for lightly damped
-    oscillation, 2.6 anywhere in the left half-plane).
+    oscillation, 2.6 anywhere in the left half-plane). With a ``body`` (and its ``support``)
+    the same bounds come from Gershgorin's circles of the lip nodes and the kept body modes,
+    every node taken at the largest force.
     """
     lip = _lip(lip)
     law = check_law(friction)
     r = _radius(radius)
     ds = _node_length(node_length, r)
     _, rows, _ = _forces(normal_force, r.size)
+    body = check_body(body)
+    extent, _, _ = _body_inputs(body, support, None, None, r.size, ds)
     dt_max, _, _, _ = _core.stability_limit(
         lip=lip._spec(),
         friction=law._spec(),
         node_length=ds,
         n_nodes=r.size,
         max_force=float(rows.max()),
+        body=None if body is None else body._spec(),
+        support=extent,
     )
     if not (math.isfinite(dt_max) and dt_max > 0.0):
         raise InputError(f"no stable RK4 step exists for these inputs (the estimate is "

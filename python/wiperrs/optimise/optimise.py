@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .._common.checks import in_range, integer_at_least
+from .._common.checks import chain_only, in_range, integer_at_least
 from .._common.types import FloatArray
 from ..contact.solve import Contact, solve_contact_many
 from ..contact.surface import Surface
@@ -143,7 +143,7 @@ def optimise_blade(
     Examples
     --------
     >>> import wiperrs
-    >>> best = wiperrs.optimise_blade(wiperrs.Design.reference(),
+    >>> best = wiperrs.optimise_blade(wiperrs.Design.paper_chain(),
     ...                               vary=("precurvature", "attachment"), progress=False)
     >>> bool(best.objective < 0.01 < best.objective_before[0]), best.converged
     (True, True)
@@ -159,6 +159,8 @@ def optimise_blade(
     vector = design_vector(base.blade, base.load, base.attachment, names, knots, bounds)
     needs_contact = any(n not in ("uniform-pressure", "uniform-friction", "min-growth")
                         for n, _, _ in goal.terms)
+    if any(n == "min-growth" for n, _, _ in goal.terms):
+        chain_only(base, "optimise_blade's min-growth objective")
     problem = Problem(base, vector, specs, goal, needs_contact)
     screen_list = [s.screen for s in specs]
     before = solve_contact_many(base.blade, screen_list, base.load, base.attachment)

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 
 from .. import _core
 from .._common.checks import (
+    chain_only,
     finite,
     integer_at_least,
     node_indices,
@@ -107,10 +108,11 @@ class _Inputs:
 def _resolve(design: Any, pieces: dict[str, Any]) -> _Inputs:
     """The run's pieces: a keyword wins over the design, the design over the default."""
     defaults: dict[str, Any] = {
-        "blade": Blade.reference, "lip": Lip.reference, "friction": Stribeck.reference,
+        "blade": Blade.reference, "lip": Lip.paper_chain, "friction": Stribeck.reference,
         "load": lambda: NOMINAL_LOAD, "attachment": lambda: NOMINAL_ATTACHMENT,
         "dt": lambda: DEFAULT_DT, "sample_rate": lambda: DEFAULT_SAMPLE_RATE,
     }
+    chain_only(design, "simulate_wipe")
     got: dict[str, Any] = {}
     for name, default in defaults.items():
         value = pieces.get(name)
@@ -207,7 +209,7 @@ def simulate_wipe(
         A :class:`wiperrs.Design` (its blade, lip, friction, load, attachment, dt and
         sample_rate are used), or None. Any of those given as keywords here win over the
         design; missing ones default to the reference pieces (``Blade.reference()``,
-        ``Lip.reference()``, ``Stribeck.reference()``, 15 N, 0.5, ``dt = 1e-4`` s,
+        ``Lip.paper_chain()``, ``Stribeck.reference()``, 15 N, 0.5, ``dt = 1e-4`` s,
         1000 samples/s).
     surface
         The screen surface.

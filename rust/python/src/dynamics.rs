@@ -3,12 +3,12 @@
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use wiperrs_core::{
-    EnergyOutput, Method, NormalForce, Options, Output, Problem, Schedule, StabilityLimit,
+    EnergyOutput, Keep, Method, NormalForce, Options, Output, Problem, Schedule, StabilityLimit,
 };
 
 use crate::convert::{slice1, slice2};
-use crate::errors::{input_error, run_cancellable, to_pyerr};
-use crate::specs::{FrictionSpec, LipSpec};
+use crate::errors::{input_error, run_cancellable, run_detached, to_pyerr};
+use crate::specs::{body_of, BodySpec, FrictionSpec, LipSpec};
 
 fn normal_force(
     times: Option<&PyReadonlyArray1<'_, f64>>,
@@ -68,15 +68,20 @@ fn schedule(
     }
 }
 
-/// The estimated RK4 stability limit: (dt_max, omega_max, rate, zeta_max).
+/// The estimated RK4 stability limit: (dt_max, omega_max, rate, zeta_max); with a body, of
+/// the two-layer blade held over `support`.
 #[pyfunction]
-#[pyo3(signature = (*, lip, friction, node_length, n_nodes, max_force))]
+#[pyo3(signature = (*, lip, friction, node_length, n_nodes, max_force, body=None, support=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn stability_limit(
+    py: Python<'_>,
     lip: PyRef<'_, LipSpec>,
     friction: PyRef<'_, FrictionSpec>,
     node_length: f64,
     n_nodes: usize,
     max_force: f64,
+    body: Option<PyRef<'_, BodySpec>>,
+    support: Option<(f64, f64)>,
 ) -> PyResult<(f64, f64, f64, f64)> {
     let problem = Problem {
         lip: lip.core(),
@@ -87,7 +92,7 @@ pub fn stability_limit(
         omega: Schedule::Constant(0.0),
         x0: vec![0.0; n_nodes],
         v0: vec![0.0; n_nodes],
-        body: None,
+        body: body_of(body.as_deref(), support)?,
         body_x0: Vec::new(),
         body_v0: Vec::new(),
     };
@@ -96,8 +101,36 @@ pub fn stability_limit(
         omega_max,
         rate,
         zeta_max,
-    } = wiperrs_core::stability_limit(&problem).map_err(to_pyerr)?;
+    } = run_detached(py, || wiperrs_core::stability_limit(&problem))?;
     Ok((dt_max, omega_max, rate, zeta_max))
+}
+
+/// Frequencies (Hz) and shapes `[modes, nodes]` of the body's modes.
+type ModeArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// The undamped modes of a body held over `support` on `n_nodes` nodes spaced `node_length`,
+/// with a lip of `lip_mass` kg/m riding on it: `(frequencies (Hz), shapes [modes, nodes])`,
+/// mass-normalised, the lowest `count` (`None`: all).
+#[pyfunction]
+#[pyo3(signature = (*, body, support, lip_mass, n_nodes, node_length, count=None))]
+pub fn body_modes<'py>(
+    py: Python<'py>,
+    body: PyRef<'py, BodySpec>,
+    support: (f64, f64),
+    lip_mass: f64,
+    n_nodes: usize,
+    node_length: f64,
+    count: Option<usize>,
+) -> PyResult<ModeArrays<'py>> {
+    let body = body.core(support);
+    let keep = count.map_or(Keep::Below(f64::INFINITY), Keep::Lowest);
+    let modes = run_detached(py, || {
+        wiperrs_core::body_modes(&body, lip_mass, n_nodes, node_length, keep)
+    })?;
+    let f = numpy::PyArray1::from_vec(py, modes.frequencies());
+    let shapes =
+        numpy::PyArray1::from_vec(py, modes.shapes).reshape([modes.omega2.len(), n_nodes])?;
+    Ok((f, shapes))
 }
 
 /// `(friction_work, dissipated, stored)` per sample (J).
@@ -114,6 +147,12 @@ pub struct SimulationOutput {
     v: Option<Py<PyArray2<f64>>>,
     /// (friction_work, dissipated, stored) per sample (J), or `None`.
     energy: Option<EnergyArrays>,
+    /// Body displacements (m), samples x recorded nodes; `None` without a body.
+    body_x: Option<Py<PyArray2<f64>>>,
+    /// Body velocities (m/s), same shape; `None` without a body.
+    body_v: Option<Py<PyArray2<f64>>>,
+    /// Body modes the run kept (0 without a body).
+    body_modes: usize,
     /// The recorded node indices.
     record: Vec<usize>,
     /// Accepted and rejected steps.
@@ -147,8 +186,15 @@ fn problem(
     omega: Schedule,
     x0: &PyReadonlyArray1<'_, f64>,
     v0: &PyReadonlyArray1<'_, f64>,
+    body: BodyInputs<'_, '_>,
 ) -> PyResult<Problem> {
     let radius = slice1(radius, "radius")?.to_vec();
+    let state = |a: Option<&PyReadonlyArray1<'_, f64>>, name: &str| -> PyResult<Vec<f64>> {
+        Ok(match a {
+            Some(a) => slice1(a, name)?.to_vec(),
+            None => Vec::new(),
+        })
+    };
     let n = radius.len();
     Ok(Problem {
         lip: lip.core(),
@@ -159,10 +205,18 @@ fn problem(
         radius,
         x0: slice1(x0, "x0")?.to_vec(),
         v0: slice1(v0, "v0")?.to_vec(),
-        body: None,
-        body_x0: Vec::new(),
-        body_v0: Vec::new(),
+        body: body_of(body.spec, body.support)?,
+        body_x0: state(body.x0, "body_x0")?,
+        body_v0: state(body.v0, "body_v0")?,
     })
+}
+
+/// A run's body: its spec, support and initial state (absent: at rest).
+struct BodyInputs<'a, 'py> {
+    spec: Option<&'a BodySpec>,
+    support: Option<(f64, f64)>,
+    x0: Option<&'a PyReadonlyArray1<'py, f64>>,
+    v0: Option<&'a PyReadonlyArray1<'py, f64>>,
 }
 
 /// One simulation of the lip chain, written into fresh NumPy arrays with the GIL released;
@@ -170,7 +224,8 @@ fn problem(
 #[pyfunction]
 #[pyo3(signature = (*, lip, friction, node_length, radius, forces, force_times, omega_kind,
     omega_values, omega_times, omega_spacing, x0, v0, method, t_end, dt, sample_rate, record,
-    record_x, record_v, rtol, atol, energy, max_steps))]
+    record_x, record_v, rtol, atol, energy, max_steps, body=None, support=None, body_x0=None,
+    body_v0=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -197,6 +252,10 @@ pub fn simulate<'py>(
     atol: f64,
     energy: bool,
     max_steps: u64,
+    body: Option<PyRef<'py, BodySpec>>,
+    support: Option<(f64, f64)>,
+    body_x0: Option<PyReadonlyArray1<'py, f64>>,
+    body_v0: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<SimulationOutput> {
     let omega_times = match &omega_times {
         Some(t) => Some(slice1(t, "omega times")?),
@@ -218,6 +277,12 @@ pub fn simulate<'py>(
         omega,
         &x0,
         &v0,
+        BodyInputs {
+            spec: body.as_deref(),
+            support,
+            x0: body_x0.as_ref(),
+            v0: body_v0.as_ref(),
+        },
     )?;
     let options = Options {
         method: Method::from_name(method).map_err(to_pyerr)?,
@@ -238,6 +303,9 @@ pub fn simulate<'py>(
     let x = record_x.then(|| empty2(py, rows, cols));
     let v = record_v.then(|| empty2(py, rows, cols));
     let e = energy.then(|| (empty1(py, rows), empty1(py, rows), empty1(py, rows)));
+    let with_body = problem.body.is_some();
+    let bx = with_body.then(|| empty2(py, rows, cols));
+    let bv = with_body.then(|| empty2(py, rows, cols));
     let stats = {
         let mut tw = t.readwrite();
         let mut xw = x.as_ref().map(|a| a.readwrite());
@@ -254,6 +322,16 @@ pub fn simulate<'py>(
         };
         let vs = match vw.as_mut() {
             Some(w) => Some(w.as_slice_mut().map_err(|_| input_error("v buffer"))?),
+            None => None,
+        };
+        let mut bxw = bx.as_ref().map(|a| a.readwrite());
+        let mut bvw = bv.as_ref().map(|a| a.readwrite());
+        let bxs = match bxw.as_mut() {
+            Some(w) => Some(w.as_slice_mut().map_err(|_| input_error("body_x buffer"))?),
+            None => None,
+        };
+        let bvs = match bvw.as_mut() {
+            Some(w) => Some(w.as_slice_mut().map_err(|_| input_error("body_v buffer"))?),
             None => None,
         };
         let es = match ew.as_mut() {
@@ -274,7 +352,8 @@ pub fn simulate<'py>(
                 x: xs,
                 v: vs,
                 energy: es,
-                ..Default::default()
+                body_x: bxs,
+                body_v: bvs,
             };
             wiperrs_core::simulate_into(&problem, &options, out)
         })?
@@ -284,6 +363,9 @@ pub fn simulate<'py>(
         x: x.map(Bound::unbind),
         v: v.map(Bound::unbind),
         energy: e.map(|(a, b, c)| (a.unbind(), b.unbind(), c.unbind())),
+        body_x: bx.map(Bound::unbind),
+        body_v: bv.map(Bound::unbind),
+        body_modes: stats.body_modes,
         record: layout.record,
         steps: stats.steps,
         rejected: stats.rejected,

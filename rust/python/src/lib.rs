@@ -19,13 +19,13 @@ mod _core {
     #[pymodule_export]
     use super::contact::{solve_contact_many, ContactSolver};
     #[pymodule_export]
-    use super::dynamics::{simulate, stability_limit, SimulationOutput};
+    use super::dynamics::{body_modes, simulate, stability_limit, SimulationOutput};
     #[pymodule_export]
     use super::modes::{
         sliding_sensitivity, sliding_stability, sliding_stability_many, StabilityOutput,
     };
     #[pymodule_export]
-    use super::specs::{FrictionSpec, LipSpec};
+    use super::specs::{BodySpec, FrictionSpec, LipSpec};
     #[pymodule_export]
     use super::sweep::run_designs;
     #[pymodule_export]

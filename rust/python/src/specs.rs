@@ -3,7 +3,7 @@
 //! the RK4 stability limit, the wipe stepper, the sweep and the stability analysis.
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
-use wiperrs_core::{FrictionLaw, LipParams};
+use wiperrs_core::{Body, BodyParams, FrictionLaw, LipParams};
 
 use crate::convert::slice1;
 use crate::errors::{run_detached, to_pyerr};
@@ -49,6 +49,85 @@ impl LipSpec {
             coupling_stiffness: self.coupling_stiffness,
             coupling_damping: self.coupling_damping,
         }
+    }
+}
+
+/// The body's properties (kg/m, N m^2, N s/m^2, N/m, N s/m, kg) and the highest body mode
+/// frequency the integrators keep (Hz), as one value; where the arm holds it (the support)
+/// is given with each call, as it depends on the blade and the attachment.
+#[pyclass(frozen, module = "wiperrs._core", get_all)]
+pub struct BodySpec {
+    mass: f64,
+    bending_stiffness: f64,
+    damping: f64,
+    support_stiffness: f64,
+    support_damping: f64,
+    arm_mass: f64,
+    mode_cutoff: f64,
+}
+
+#[pymethods]
+impl BodySpec {
+    #[new]
+    #[pyo3(signature = (*, mass, bending_stiffness, damping, support_stiffness, support_damping,
+        arm_mass, mode_cutoff))]
+    fn new(
+        mass: f64,
+        bending_stiffness: f64,
+        damping: f64,
+        support_stiffness: f64,
+        support_damping: f64,
+        arm_mass: f64,
+        mode_cutoff: f64,
+    ) -> PyResult<Self> {
+        let spec = BodySpec {
+            mass,
+            bending_stiffness,
+            damping,
+            support_stiffness,
+            support_damping,
+            arm_mass,
+            mode_cutoff,
+        };
+        spec.params().validate().map_err(to_pyerr)?;
+        Ok(spec)
+    }
+}
+
+impl BodySpec {
+    fn params(&self) -> BodyParams {
+        BodyParams {
+            mass: self.mass,
+            bending_stiffness: self.bending_stiffness,
+            damping: self.damping,
+            support_stiffness: self.support_stiffness,
+            support_damping: self.support_damping,
+            arm_mass: self.arm_mass,
+        }
+    }
+
+    /// The core's body, held over `support` (m along the blade from the heel node).
+    pub fn core(&self, support: (f64, f64)) -> Body {
+        Body {
+            params: self.params(),
+            support,
+            mode_cutoff: self.mode_cutoff,
+        }
+    }
+}
+
+/// The core's body of an optional spec: a support is required with a body, refused without.
+pub fn body_of(body: Option<&BodySpec>, support: Option<(f64, f64)>) -> PyResult<Option<Body>> {
+    match (body, support) {
+        (Some(b), Some(s)) => Ok(Some(b.core(s))),
+        (None, None) => Ok(None),
+        (Some(_), None) => Err(crate::errors::input_error(
+            "support = None is invalid with a body: give the connector's extent (s_start, s_end) \
+             in m along the blade from the heel",
+        )),
+        (None, Some(_)) => Err(crate::errors::input_error(
+            "support is only for a run with a body (body = None)",
+        )),
     }
 }
 

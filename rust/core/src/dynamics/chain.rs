@@ -215,7 +215,12 @@ pub(crate) struct NodeBuf {
 impl NodeBuf {
     /// Zeros for `n` nodes (ghosts and phantoms included).
     pub(crate) fn zeros(n: usize) -> NodeBuf {
-        let len = padded_len(n);
+        NodeBuf::zeros_len(padded_len(n))
+    }
+
+    /// `len` zeros whose element `PAD` starts on a 64-byte boundary (with `len` a multiple of
+    /// 8, so is every `PAD + 8 k`: a run of padded node arrays, end to end).
+    pub(crate) fn zeros_len(len: usize) -> NodeBuf {
         let data = vec![0.0; len + MAX_LANES - 1];
         // Node 0 at PAD is 64-byte aligned when the slice start is (PAD * 8 = 64 bytes).
         let misalign = (data.as_ptr() as usize / std::mem::size_of::<f64>()) % MAX_LANES;

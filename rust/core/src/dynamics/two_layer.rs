@@ -5,9 +5,10 @@
 //!
 //! Per lip node (per unit lip mass `m_l w_i`), with `g_i = (Phi u)_i`, `u = (k_l q + c_l q') / m_l`
 //! (the body's pull through the tie):
-//! `x_i'' = mu(V_i - x_i') N_i / (m_l w_i) - (k0_i x_i - kn_i (x_{i-1} + x_{i+1}))
-//!          - (c0_i x_i' - cn_i (x'_{i-1} + x'_{i+1})) + g_i`,
-//! `k0_i = k_l / m_l + deg_i kn_i`, `kn_i = (k_c / ds) / (m_l w_i)` (and the same for damping).
+//! `x_i'' = mu(V_i - x_i') N_i / (m_l w_i) - (k0 x_i - kn_i (x_{i-1} + x_{i+1}))
+//!          - (c0 x_i' - cn_i (x'_{i-1} + x'_{i+1})) + g_i`,
+//! `kn_i = (k_c / ds) / (m_l w_i)`, `k0 = k_l / m_l + deg_i kn_i = k_l / m_l + 2 k_c / (m_l ds)`
+//! on every node (an end node has one neighbour and half the mass), and the same for damping.
 //! Per mode: `q'' = Phi^T h - K_q q - D_q q'` with `h_i = w_i (k_l x_i + c_l x_i')`,
 //! `K_q = diag(omega^2) + Phi^T diag(k_l w) Phi`, `D_q = Phi^T diag(c_b w + C_a a + c_l w) Phi`.
 //!
@@ -18,7 +19,7 @@
 //! same bits.
 use crate::dynamics::body::modal::{Keep, Modes};
 use crate::dynamics::body::{Body, TwoLayerModel};
-use crate::dynamics::chain::{LipParams, NodeBuf};
+use crate::dynamics::chain::{padded_len, LipParams, NodeBuf, PAD};
 use crate::dynamics::friction::{FrictionLaw, Mu};
 use crate::dynamics::stability::{
     StabilityLimit, LIGHT_DAMPING, RK4_LEFT_RADIUS, RK4_LIGHT_RADIUS, RK4_REAL_RADIUS,
@@ -31,8 +32,11 @@ use crate::kernels::lanes::Lanes;
 pub struct ModalBody {
     /// The kept modes (mass-normalised shapes, unpadded).
     pub modes: Modes,
-    /// The shapes as padded node arrays (zero on ghosts and phantoms).
-    pub(crate) phi: Vec<NodeBuf>,
+    /// The shapes as padded node arrays end to end (mode `k` at `k * padded_len(n)`; zero on
+    /// ghosts and phantoms).
+    pub(crate) phi: NodeBuf,
+    /// The padded length of one shape.
+    pub(crate) stride: usize,
     /// `K_q` row-major (count x count), 1/s^2.
     pub kq: Vec<f64>,
     /// `D_q` row-major, 1/s.
@@ -71,15 +75,18 @@ impl ModalBody {
             kq[k * nb + k] += w2;
         }
         let dq = project(&|i| model.body_c[i] + model.tie_c[i]);
-        let phi = (0..nb)
-            .map(|k| NodeBuf::from_nodes(modes.shape(k)))
-            .collect();
+        let stride = padded_len(n);
+        let mut phi = NodeBuf::zeros_len(nb * stride);
+        for k in 0..nb {
+            phi.all_mut()[k * stride + PAD..k * stride + PAD + n].copy_from_slice(modes.shape(k));
+        }
         let peak = (0..nb)
             .map(|k| modes.shape(k).iter().fold(0.0_f64, |m, v| m.max(v.abs())))
             .collect();
         Ok(ModalBody {
             modes,
             phi,
+            stride,
             kq,
             dq,
             peak,
@@ -156,16 +163,19 @@ pub struct TwoLayer {
     pub(crate) r: NodeBuf,
     /// `1 / (m_l w_i)`.
     pub(crate) inv_mass: Vec<f64>,
-    pub(crate) k0: NodeBuf,
     pub(crate) kn: NodeBuf,
-    pub(crate) c0: NodeBuf,
     pub(crate) cn: NodeBuf,
-    /// `w_i k_l` and `w_i c_l`: the tie's pull on the body per unit lip displacement / speed.
-    pub(crate) wk: NodeBuf,
-    pub(crate) wc: NodeBuf,
+    /// The lip's own stiffness and damping per unit mass (1/s^2, 1/s), the same on every node.
+    pub(crate) k0: f64,
+    pub(crate) c0: f64,
     /// `k_l / m_l`, `c_l / m_l` (1/s^2, 1/s).
     pub(crate) kl: f64,
     pub(crate) cl: f64,
+    /// `k_l`, `c_l`: the tie's pull on the body per unit length (`h = w (k_l x + c_l x')`).
+    pub(crate) kl_force: f64,
+    pub(crate) cl_force: f64,
+    /// The node weights `w_i` (m), padded.
+    pub(crate) weight: NodeBuf,
 }
 
 impl TwoLayer {
@@ -179,17 +189,28 @@ impl TwoLayer {
             |f: &dyn Fn(usize) -> f64| NodeBuf::from_nodes(&(0..n).map(f).collect::<Vec<f64>>());
         let (kl, cl) = (lip.stiffness / lip.mass, lip.damping / lip.mass);
         Ok(TwoLayer {
-            k0: per_node(&|i| kl + model.degree(i) * model.kc * inv_mass[i]),
             kn: per_node(&|i| if n > 1 { model.kc * inv_mass[i] } else { 0.0 }),
-            c0: per_node(&|i| cl + model.degree(i) * model.cc * inv_mass[i]),
             cn: per_node(&|i| if n > 1 { model.cc * inv_mass[i] } else { 0.0 }),
-            wk: per_node(&|i| model.weights[i] * lip.stiffness),
-            wc: per_node(&|i| model.weights[i] * lip.damping),
+            k0: kl
+                + if n > 1 {
+                    2.0 * model.kc / (lip.mass * ds)
+                } else {
+                    0.0
+                },
+            c0: cl
+                + if n > 1 {
+                    2.0 * model.cc / (lip.mass * ds)
+                } else {
+                    0.0
+                },
             r: NodeBuf::from_nodes(radius),
             n,
             inv_mass,
             kl,
             cl,
+            weight: NodeBuf::from_nodes(&model.weights),
+            kl_force: lip.stiffness,
+            cl_force: lip.damping,
             body: modal,
             model,
         })
@@ -340,59 +361,48 @@ pub(crate) struct StageView<'a> {
     /// Lip stage state, padded.
     pub x: &'a [f64],
     pub v: &'a [f64],
-    /// The pull `u` (one per mode) and, for the energy, the modal velocities.
-    pub u: &'a [f64],
-    pub p: &'a [f64],
 }
 
-/// What one vector of lip nodes gives: the acceleration, the friction power and the damping
-/// power (both per unit lip mass; the damping one with the tie's cross term, see
-/// [`lip_vector`]).
+/// What one vector of lip nodes gives: the acceleration, the tie's pull on the body `h`
+/// (before `Phi^T`), the friction power and the damping power (both per unit lip mass; the
+/// damping one with the tie's cross term, see [`lip_vector`]).
 pub(crate) struct LipVector<V> {
     pub a: V,
+    pub h: V,
     pub power_friction: V,
     pub power_damping: V,
 }
 
-/// The lip acceleration at vector `j` of the stage `s`, adding the vector's share of the
-/// body force `Phi^T h` to the stripes `acc` (`count * 8` values, stripe by node mod 8).
-/// With `E` also the powers: friction `f x'` and damping `x' (d - 2 c_l y')` per unit lip mass
-/// (`d` the lip's own damping force: with `p^T D_q p` this is every damper's power).
+/// The lip acceleration at vector `j` of the stage `s`, given the body's pull `g = (Phi u)_j`
+/// there (and, for the energy, the body's velocity `gv = (Phi p)_j`), and
+/// `h = w (k_l x + c_l x')`. With `E` also the powers: friction `f x'` and damping
+/// `x' (d - 2 c_l y')` per unit lip mass (`d` the lip's own damping force: with `p^T D_q p` this
+/// is every damper's power).
 ///
 /// # Safety
-/// Every array of `s` is cut to the padded length of `s.tl.n` nodes, `acc` holds
-/// `8 * modes` values, and `j` is a vector start of [`crate::dynamics::chain::for_vectors`].
+/// Every array of `s` is cut to the padded length of `s.tl.n` nodes and `j` is a vector
+/// start of [`crate::dynamics::chain::for_vectors`].
 #[inline(always)]
 pub(crate) unsafe fn lip_vector<V: Lanes, M: Mu, const E: bool>(
     law: &M,
     s: &StageView<'_>,
     j: usize,
-    acc: &mut [f64],
+    g: V,
+    gv: V,
 ) -> LipVector<V> {
     use crate::dynamics::chain::ld;
     let tl = s.tl;
     let (x, v) = (ld!(V, s.x, j), ld!(V, s.v, j));
     let nx = ld!(V, s.x, j - 1).add(ld!(V, s.x, j + 1));
     let nv = ld!(V, s.v, j - 1).add(ld!(V, s.v, j + 1));
-    let h = ld!(V, tl.wc.all(), j).fma(v, ld!(V, tl.wk.all(), j).mul(x));
-    let slot = ((j / V::LANES) % (8 / V::LANES)) * V::LANES;
-    let zero = V::splat(0.0);
-    let (mut g, mut gv) = (zero, zero);
-    for (k, phi_k) in tl.body.phi.iter().enumerate() {
-        let phi = ld!(V, phi_k.all(), j);
-        g = phi.fma(V::splat(s.u[k]), g);
-        if E {
-            gv = phi.fma(V::splat(s.p[k]), gv);
-        }
-        let o = 8 * k + slot;
-        // SAFETY: o + LANES <= 8 (k + 1) <= acc.len().
-        unsafe { phi.fma(h, V::load_at(acc, o)).store_at(acc, o) };
-    }
+    let w = ld!(V, tl.weight.all(), j);
+    let h = w.mul(V::splat(tl.cl_force).fma(v, V::splat(tl.kl_force).mul(x)));
     let u = V::splat(s.omega).fma(ld!(V, tl.r.all(), j), v.neg());
     let f = law.mu_v(u).mul(ld!(V, s.nm, j));
-    let d = ld!(V, tl.c0.all(), j).fma(v, ld!(V, tl.cn.all(), j).mul(nv).neg());
-    let k = ld!(V, tl.k0.all(), j).fma(x, ld!(V, tl.kn.all(), j).mul(nx).neg());
+    let d = V::splat(tl.c0).fma(v, ld!(V, tl.cn.all(), j).mul(nv).neg());
+    let k = V::splat(tl.k0).fma(x, ld!(V, tl.kn.all(), j).mul(nx).neg());
     let a = f.sub(k.add(d)).add(g);
+    let zero = V::splat(0.0);
     let (pf, pd) = if E {
         (f.mul(v), v.mul(V::splat(-2.0 * tl.cl).fma(gv, d)))
     } else {
@@ -400,16 +410,185 @@ pub(crate) unsafe fn lip_vector<V: Lanes, M: Mu, const E: bool>(
     };
     LipVector {
         a,
+        h,
         power_friction: pf,
         power_damping: pd,
     }
 }
 
-/// The body force `Phi^T h` of a pass from its stripes (summed in stripe order), which are
-/// reset to zero for the next pass.
-pub(crate) fn take_force(acc: &mut [f64], force: &mut [f64]) {
-    for (f, stripes) in force.iter_mut().zip(acc.chunks_exact_mut(8)) {
-        *f = stripes.iter().fold(0.0, |s, &x| s + x);
-        stripes.fill(0.0);
+/// Nodes per block of a two-layer pass: each block computes the body's pull on its nodes,
+/// their lip accelerations and their share of the body force while the block's rows of the
+/// mode shapes are in L1 (the shapes themselves, a few dozen KB, are not).
+pub(crate) const BLOCK_NODES: usize = 64;
+
+/// The body's side of one pass over the lip: the modal coefficients of the pull (`u`, and
+/// `p` for the energy), the nodal pull `g = Phi u` and `gv = Phi p` and the tie's nodal pull
+/// `h` (padded), and the running stripes of `Phi^T h` (eight per mode).
+pub(crate) struct Pull<'a> {
+    pub u: &'a [f64],
+    pub p: &'a [f64],
+    pub g: &'a mut [f64],
+    pub gv: &'a mut [f64],
+    pub h: &'a mut [f64],
+    pub stripes: &'a mut [f64],
+}
+
+/// Visit the lip vectors of a two-layer pass block by block ([`BLOCK_NODES`]): before each
+/// block the pull `g` (and with `$E` `gv`) on it ([`nodal_sum`]), then `$body!(j, g_j, gv_j)`
+/// for each vector of it (the body must store its `h` into `$pull.h`), then the block's share
+/// of the body force ([`add_body_force`]). The same vectors, in the same order, as
+/// [`crate::dynamics::chain::for_vectors`].
+macro_rules! for_blocks {
+    ($V:ty, $E:expr, $tl:expr, $pull:expr, $body:ident) => {{
+        use $crate::dynamics::chain::{MAX_LANES, PAD};
+        use $crate::dynamics::two_layer::{add_body_force, nodal_sum, BLOCK_NODES};
+        let tl: &$crate::dynamics::two_layer::TwoLayer = $tl;
+        let end = PAD + tl.n;
+        let end8 = PAD + tl.n.div_ceil(MAX_LANES) * MAX_LANES;
+        let mut b0 = PAD;
+        while b0 < end {
+            let b1 = (b0 + BLOCK_NODES).min(end8);
+            nodal_sum::<$V>(tl, $pull.u, $pull.g, (b0, b1));
+            if $E {
+                nodal_sum::<$V>(tl, $pull.p, $pull.gv, (b0, b1));
+            }
+            let mut j = b0;
+            while j < b1.min(end) {
+                // SAFETY: j < end8 <= the padded length; g, gv hold it (cut by the caller).
+                let (gj, gvj) =
+                    unsafe { (<$V>::load_at(&*$pull.g, j), <$V>::load_at(&*$pull.gv, j)) };
+                $body!(j, gj, gvj);
+                j += <$V>::LANES;
+            }
+            add_body_force::<$V>(tl, &*$pull.h, (b0, b1), $pull.stripes);
+            b0 = b1;
+        }
+    }};
+}
+pub(crate) use for_blocks;
+
+/// `out = Phi c` on the vectors of nodes in `[lo, hi)` (padded indices, `lo` a vector start):
+/// each node sums its modes in order by fused multiply-adds from zero (the same bits on every
+/// instruction set), four modes per sweep of the range, the nodes side by side.
+#[inline(always)]
+pub(crate) fn nodal_sum<V: Lanes>(
+    tl: &TwoLayer,
+    c: &[f64],
+    out: &mut [f64],
+    (lo, hi): (usize, usize),
+) {
+    let (phi, stride) = (tl.body.phi.all(), tl.body.stride);
+    let modes = c.len().min(tl.body.count());
+    let hi = hi.min(PAD + tl.n.div_ceil(8) * 8).min(out.len());
+    let mut j = lo;
+    while j < hi {
+        // SAFETY: j + LANES <= hi <= out.len(); mode m's rows end at (m + 1) stride >= its
+        // offset + hi.
+        unsafe { V::splat(0.0).store_at(out, j) };
+        j += V::LANES;
+    }
+    let mut m = 0;
+    while m < modes {
+        let block = (modes - m).min(4);
+        let row = |k: usize| &phi[(m + k.min(block - 1)) * stride..][..stride];
+        let (f0, f1, f2, f3) = (row(0), row(1), row(2), row(3));
+        let cs: [V; 4] = std::array::from_fn(|k| V::splat(if k < block { c[m + k] } else { 0.0 }));
+        let mut j = lo;
+        while j < hi {
+            // SAFETY: as above; every row has `stride >= hi` values.
+            unsafe {
+                let mut acc = V::load_at(out, j);
+                acc = V::load_at(f0, j).fma(cs[0], acc);
+                if block > 1 {
+                    acc = V::load_at(f1, j).fma(cs[1], acc);
+                }
+                if block > 2 {
+                    acc = V::load_at(f2, j).fma(cs[2], acc);
+                }
+                if block > 3 {
+                    acc = V::load_at(f3, j).fma(cs[3], acc);
+                }
+                acc.store_at(out, j);
+            }
+            j += V::LANES;
+        }
+        m += block;
+    }
+}
+
+/// Add the nodes `[lo, hi)` (padded indices, whole groups of eight from `PAD`) to the running
+/// stripes of the body force `Phi^T h`: per mode, eight stripes (node index mod 8) summed node
+/// by node with fused multiply-adds (phantoms add zero); eight, four, then one mode at a time
+/// so that their sums run side by side. The same bits on every instruction set.
+#[inline(always)]
+pub(crate) fn add_body_force<V: Lanes>(
+    tl: &TwoLayer,
+    h: &[f64],
+    (lo, hi): (usize, usize),
+    stripes: &mut [f64],
+) {
+    let (phi, stride, count) = (tl.body.phi.all(), tl.body.stride, tl.body.count());
+    let row = |k: usize| &phi[k * stride..(k + 1) * stride];
+    let mut k = 0;
+    while k + 8 <= count {
+        let rows: [&[f64]; 8] = std::array::from_fn(|b| row(k + b));
+        stripe_dots::<V, 8>(rows, h, (lo, hi), &mut stripes[8 * k..8 * (k + 8)]);
+        k += 8;
+    }
+    while k + 4 <= count {
+        let rows = [0, 1, 2, 3].map(|b| row(k + b));
+        stripe_dots::<V, 4>(rows, h, (lo, hi), &mut stripes[8 * k..8 * (k + 4)]);
+        k += 4;
+    }
+    for k in k..count {
+        stripe_dots::<V, 1>([row(k)], h, (lo, hi), &mut stripes[8 * k..8 * (k + 1)]);
+    }
+}
+
+/// Add `a_b[i] h[i]` over `i` in `[lo, hi)` to the eight stripes (`i mod 8`) of each of `B`
+/// rows, held in `stripes` (`8 B` values) between calls and in registers during one.
+#[inline(always)]
+fn stripe_dots<V: Lanes, const B: usize>(
+    a: [&[f64]; B],
+    h: &[f64],
+    (lo, hi): (usize, usize),
+    stripes: &mut [f64],
+) {
+    use crate::dynamics::chain::MAX_LANES;
+    let per = MAX_LANES / V::LANES;
+    let mut acc = [[V::splat(0.0); MAX_LANES]; B];
+    for b in 0..B {
+        for s in 0..per {
+            acc[b][s] = V::load(&stripes[8 * b + s * V::LANES..]);
+        }
+    }
+    let hi = hi.min(h.len());
+    let mut j = lo;
+    while j + MAX_LANES <= hi {
+        for s in 0..per {
+            let i = j + s * V::LANES;
+            // SAFETY: i + LANES <= j + 8 <= hi <= h.len(), and every row is as long as h's
+            // padded length.
+            let x = unsafe { V::load_at(h, i) };
+            for b in 0..B {
+                let f = unsafe { V::load_at(a[b], i) };
+                acc[b][s] = f.fma(x, acc[b][s]);
+            }
+        }
+        j += MAX_LANES;
+    }
+    for b in 0..B {
+        for s in 0..per {
+            acc[b][s].store(&mut stripes[8 * b + s * V::LANES..]);
+        }
+    }
+}
+
+/// The body force of a pass from its stripes (each mode's eight, in order), which are reset
+/// to zero for the next pass.
+pub(crate) fn take_force(stripes: &mut [f64], force: &mut [f64]) {
+    for (f, st) in force.iter_mut().zip(stripes.chunks_exact_mut(8)) {
+        *f = st.iter().fold(0.0, |t, &x| t + x);
+        st.fill(0.0);
     }
 }

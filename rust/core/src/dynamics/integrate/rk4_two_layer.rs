@@ -5,9 +5,9 @@
 //! sums in the same sweep; the body's modal coordinates follow with the same RK4 weights. No
 //! allocation per step; compiled per instruction set, the same bits on every one.
 use crate::cancel;
-use crate::dynamics::chain::{cut, for_vectors, ld, padded_len, st, NodeBuf};
+use crate::dynamics::chain::{cut, ld, padded_len, st, NodeBuf};
 use crate::dynamics::friction::{with_kernel, Mu};
-use crate::dynamics::two_layer::{lip_vector, take_force, StageView, TwoLayer};
+use crate::dynamics::two_layer::{for_blocks, lip_vector, take_force, Pull, StageView, TwoLayer};
 use crate::error::Result;
 use crate::kernels::isa::dispatch_kernel;
 use crate::kernels::lanes::Lanes;
@@ -30,19 +30,27 @@ pub(crate) struct LipBufs {
     wd: NodeBuf,
 }
 
-/// The body's: two modal stage states, their sums, the body force and accelerations, the
-/// pull, the stripes; and (energy) the stage sum of the modal damping power and its integral.
-pub(crate) struct ModalBufs {
+/// The body's two modal stage states and their sums.
+pub(crate) struct ModalStages {
     qa: Vec<f64>,
     pa: Vec<f64>,
     qb: Vec<f64>,
     pb: Vec<f64>,
     sq: Vec<f64>,
     sp: Vec<f64>,
+}
+
+/// The body's work of a stage: the body force and accelerations, the pull (modal `u` and
+/// nodal `g`, `gv`) and the tie's nodal pull on the body `h`; and (energy) the stage sum of
+/// the modal damping power and its integral.
+pub(crate) struct ModalBufs {
     force: Vec<f64>,
     pdot: Vec<f64>,
     u: Vec<f64>,
-    acc: Vec<f64>,
+    stripes: Vec<f64>,
+    g: NodeBuf,
+    gv: NodeBuf,
+    h: NodeBuf,
     power: f64,
     work: f64,
 }
@@ -50,6 +58,7 @@ pub(crate) struct ModalBufs {
 /// Every work buffer of a two-layer run (allocated once).
 pub(crate) struct Buffers {
     lip: LipBufs,
+    stages: ModalStages,
     body: ModalBufs,
 }
 
@@ -70,17 +79,22 @@ impl Buffers {
                 wf: z(),
                 wd: z(),
             },
-            body: ModalBufs {
+            stages: ModalStages {
                 qa: m(),
                 pa: m(),
                 qb: m(),
                 pb: m(),
                 sq: m(),
                 sp: m(),
+            },
+            body: ModalBufs {
                 force: m(),
                 pdot: m(),
                 u: m(),
-                acc: vec![0.0; 8 * modes],
+                stripes: vec![0.0; 8 * modes],
+                g: z(),
+                gv: z(),
+                h: z(),
                 power: 0.0,
                 work: 0.0,
             },
@@ -105,14 +119,14 @@ pub(crate) struct State {
 }
 
 /// Stage 1 over the lip: accelerations at `(x, v)`; next stage `(x + hc v, v + hc a)`; the
-/// sums start.
+/// sums start; the body's pull and force as the nodes go ([`for_blocks`]).
 #[inline(always)]
 fn pass1<V: Lanes, M: Mu, const E: bool>(
     law: &M,
     s: &StageView<'_>,
     hc: f64,
     b: &mut LipBufs,
-    acc: &mut [f64],
+    pull: &mut Pull<'_>,
 ) {
     let n = s.tl.n;
     let (x, v) = (s.x, s.v);
@@ -122,10 +136,11 @@ fn pass1<V: Lanes, M: Mu, const E: bool>(
     cut!(n => x, v; xn, vn, ax, av, pw, pd);
     let h = V::splat(hc);
     macro_rules! body {
-        ($j:expr) => {{
+        ($j:expr, $g:expr, $gv:expr) => {{
             let j = $j;
-            // SAFETY: `s`'s arrays are padded for n nodes and `acc` holds 8 per mode.
-            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, acc) };
+            // SAFETY: `s`'s arrays are padded for n nodes.
+            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, $g, $gv) };
+            st!(V, lv.h, pull.h, j);
             let (xi, vi) = (ld!(V, x, j), ld!(V, v, j));
             st!(V, h.fma(vi, xi), xn, j);
             st!(V, h.fma(lv.a, vi), vn, j);
@@ -137,7 +152,7 @@ fn pass1<V: Lanes, M: Mu, const E: bool>(
             }
         }};
     }
-    for_vectors!(V, n, body);
+    for_blocks!(V, E, s.tl, pull, body);
 }
 
 /// The running sums of a step (mutable borrows of [`LipBufs`]' sum arrays).
@@ -161,7 +176,7 @@ fn pass23<V: Lanes, M: Mu, const E: bool>(
     xn: &mut [f64],
     vn: &mut [f64],
     sums: &mut Sums<'_>,
-    acc: &mut [f64],
+    pull: &mut Pull<'_>,
 ) {
     let n = s.tl.n;
     let vs = s.v;
@@ -171,10 +186,11 @@ fn pass23<V: Lanes, M: Mu, const E: bool>(
     let h = V::splat(hc);
     let two = V::splat(2.0);
     macro_rules! body {
-        ($j:expr) => {{
+        ($j:expr, $g:expr, $gv:expr) => {{
             let j = $j;
             // SAFETY: as in pass1.
-            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, acc) };
+            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, $g, $gv) };
+            st!(V, lv.h, pull.h, j);
             let vsi = ld!(V, vs, j);
             st!(V, h.fma(vsi, ld!(V, x, j)), xn, j);
             st!(V, h.fma(lv.a, ld!(V, v, j)), vn, j);
@@ -186,7 +202,7 @@ fn pass23<V: Lanes, M: Mu, const E: bool>(
             }
         }};
     }
-    for_vectors!(V, n, body);
+    for_blocks!(V, E, s.tl, pull, body);
 }
 
 /// Stage 4 over the lip: accelerations at the stage `(s.x, s.v)`; `x += h6 (ax + vs)`,
@@ -201,7 +217,7 @@ fn pass4<V: Lanes, M: Mu, const E: bool>(
     v: &mut [f64],
     [ax, av, pw, pd]: [&[f64]; 4],
     [wf, wd]: [&mut [f64]; 2],
-    acc: &mut [f64],
+    pull: &mut Pull<'_>,
 ) -> bool {
     let n = s.tl.n;
     let vs = s.v;
@@ -210,10 +226,11 @@ fn pass4<V: Lanes, M: Mu, const E: bool>(
     let zero = V::splat(0.0);
     let mut bad = zero;
     macro_rules! body {
-        ($j:expr) => {{
+        ($j:expr, $g:expr, $gv:expr) => {{
             let j = $j;
             // SAFETY: as in pass1.
-            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, acc) };
+            let lv = unsafe { lip_vector::<V, M, E>(law, s, j, $g, $gv) };
+            st!(V, lv.h, pull.h, j);
             let vsi = ld!(V, vs, j);
             let xnew = h.fma(ld!(V, ax, j).add(vsi), ld!(V, x, j));
             let vnew = h.fma(ld!(V, av, j).add(lv.a), ld!(V, v, j));
@@ -228,7 +245,7 @@ fn pass4<V: Lanes, M: Mu, const E: bool>(
             }
         }};
     }
-    for_vectors!(V, n, body);
+    for_blocks!(V, E, s.tl, pull, body);
     !bad.any_nan()
 }
 
@@ -237,6 +254,28 @@ fn advance(base: &[f64], hc: f64, rate: &[f64], out: &mut [f64]) {
     for ((o, &b), &r) in out.iter_mut().zip(base).zip(rate) {
         *o = hc.mul_add(r, b);
     }
+}
+
+/// The body's side of a pass at modal state `(q, p)`: its pull `u` is set here, the rest is
+/// filled as the pass goes.
+fn pull_at<'a>(tl: &TwoLayer, q: &[f64], p: &'a [f64], mb: &'a mut ModalBufs) -> Pull<'a> {
+    tl.pull(q, p, &mut mb.u);
+    let len = crate::dynamics::chain::padded_len(tl.n);
+    Pull {
+        u: &mb.u,
+        p,
+        g: &mut mb.g.all_mut()[..len],
+        gv: &mut mb.gv.all_mut()[..len],
+        h: &mut mb.h.all_mut()[..len],
+        stripes: &mut mb.stripes,
+    }
+}
+
+/// After a stage's lip pass: the body force from the stripes and the modal accelerations at
+/// `(q, p)`.
+fn stage_accel(tl: &TwoLayer, q: &[f64], p: &[f64], mb: &mut ModalBufs) {
+    take_force(&mut mb.stripes, &mut mb.force);
+    tl.body.accel(&mb.force, q, p, &mut mb.pdot);
 }
 
 /// One RK4 step of size `h`: `omega` and the padded per-lip-mass forces `nm` at `t`,
@@ -254,93 +293,103 @@ fn step_kernel<V: Lanes, M: Mu, const E: bool>(
 ) -> bool {
     let (h2, h6) = (0.5 * h, h / 6.0);
     let len = padded_len(tl.n);
-    let Buffers { lip, body: mb } = b;
+    let Buffers {
+        lip,
+        stages: ms,
+        body: mb,
+    } = b;
     let body = &tl.body;
     // Stage 1 at the state.
-    tl.pull(&state.q, &state.p, &mut mb.u);
-    let s = StageView {
-        tl,
-        omega: omega[0],
-        nm: nm[0],
-        x: &state.x.all()[..len],
-        v: &state.v.all()[..len],
-        u: &mb.u,
-        p: &state.p,
-    };
-    pass1::<V, M, E>(law, &s, h2, lip, &mut mb.acc);
-    take_force(&mut mb.acc, &mut mb.force);
-    body.accel(&mb.force, &state.q, &state.p, &mut mb.pdot);
-    advance(&state.q, h2, &state.p, &mut mb.qa);
-    advance(&state.p, h2, &mb.pdot, &mut mb.pa);
-    mb.sq.copy_from_slice(&state.p);
-    mb.sp.copy_from_slice(&mb.pdot);
+    {
+        let s = StageView {
+            tl,
+            omega: omega[0],
+            nm: nm[0],
+            x: &state.x.all()[..len],
+            v: &state.v.all()[..len],
+        };
+        let mut pull = pull_at(tl, &state.q, &state.p, mb);
+        pass1::<V, M, E>(law, &s, h2, lip, &mut pull);
+    }
+    stage_accel(tl, &state.q, &state.p, mb);
+    advance(&state.q, h2, &state.p, &mut ms.qa);
+    advance(&state.p, h2, &mb.pdot, &mut ms.pa);
+    ms.sq.copy_from_slice(&state.p);
+    ms.sp.copy_from_slice(&mb.pdot);
     if E {
         mb.power = body.damping_power(&state.p);
     }
     // Stages 2 (from a into b) and 3 (from b into a).
     for (hc, from_a) in [(h2, true), (h, false)] {
-        let LipBufs {
-            xa,
-            va,
-            xb,
-            vb,
-            ax,
-            av,
-            pw,
-            pd,
-            ..
-        } = lip;
+        let ModalStages {
+            qa,
+            pa,
+            qb,
+            pb,
+            sq,
+            sp,
+        } = &mut *ms;
         let (qs, ps, qn, pn) = if from_a {
-            (&mb.qa, &mb.pa, &mut mb.qb, &mut mb.pb)
+            (&*qa, &*pa, qb, pb)
         } else {
-            (&mb.qb, &mb.pb, &mut mb.qa, &mut mb.pa)
+            (&*qb, &*pb, qa, pa)
         };
-        let ((xs, vs), (xn, vn)) = if from_a {
-            ((&*xa, &*va), (xb, vb))
-        } else {
-            ((&*xb, &*vb), (xa, va))
-        };
-        tl.pull(qs, ps, &mut mb.u);
-        let s = StageView {
-            tl,
-            omega: omega[1],
-            nm: nm[1],
-            x: &xs.all()[..len],
-            v: &vs.all()[..len],
-            u: &mb.u,
-            p: ps,
-        };
-        let mut sums = Sums {
-            ax: ax.all_mut(),
-            av: av.all_mut(),
-            pw: pw.all_mut(),
-            pd: pd.all_mut(),
-        };
-        pass23::<V, M, E>(
-            law,
-            &s,
-            hc,
-            state.x.all(),
-            state.v.all(),
-            xn.all_mut(),
-            vn.all_mut(),
-            &mut sums,
-            &mut mb.acc,
-        );
-        take_force(&mut mb.acc, &mut mb.force);
-        body.accel(&mb.force, qs, ps, &mut mb.pdot);
+        {
+            let LipBufs {
+                xa,
+                va,
+                xb,
+                vb,
+                ax,
+                av,
+                pw,
+                pd,
+                ..
+            } = &mut *lip;
+            let ((xs, vs), (xn, vn)) = if from_a {
+                ((&*xa, &*va), (xb, vb))
+            } else {
+                ((&*xb, &*vb), (xa, va))
+            };
+            let s = StageView {
+                tl,
+                omega: omega[1],
+                nm: nm[1],
+                x: &xs.all()[..len],
+                v: &vs.all()[..len],
+            };
+            let mut sums = Sums {
+                ax: ax.all_mut(),
+                av: av.all_mut(),
+                pw: pw.all_mut(),
+                pd: pd.all_mut(),
+            };
+            let mut pull = pull_at(tl, qs, ps, mb);
+            pass23::<V, M, E>(
+                law,
+                &s,
+                hc,
+                state.x.all(),
+                state.v.all(),
+                xn.all_mut(),
+                vn.all_mut(),
+                &mut sums,
+                &mut pull,
+            );
+        }
+        stage_accel(tl, qs, ps, mb);
         advance(&state.q, hc, ps, qn);
         advance(&state.p, hc, &mb.pdot, pn);
         for k in 0..body.count() {
-            mb.sq[k] = 2.0_f64.mul_add(ps[k], mb.sq[k]);
-            mb.sp[k] = 2.0_f64.mul_add(mb.pdot[k], mb.sp[k]);
+            sq[k] = 2.0_f64.mul_add(ps[k], sq[k]);
+            sp[k] = 2.0_f64.mul_add(mb.pdot[k], sp[k]);
         }
         if E {
             mb.power = 2.0_f64.mul_add(body.damping_power(ps), mb.power);
         }
     }
     // Stage 4 at a.
-    tl.pull(&mb.qa, &mb.pa, &mut mb.u);
+    let (qs, ps) = (&ms.qa, &ms.pa);
     let finite = {
         let LipBufs {
             xa,
@@ -352,16 +401,15 @@ fn step_kernel<V: Lanes, M: Mu, const E: bool>(
             wf,
             wd,
             ..
-        } = lip;
+        } = &mut *lip;
         let s = StageView {
             tl,
             omega: omega[2],
             nm: nm[2],
             x: &xa.all()[..len],
             v: &va.all()[..len],
-            u: &mb.u,
-            p: &mb.pa,
         };
+        let mut pull = pull_at(tl, qs, ps, mb);
         pass4::<V, M, E>(
             law,
             &s,
@@ -370,17 +418,16 @@ fn step_kernel<V: Lanes, M: Mu, const E: bool>(
             state.v.all_mut(),
             [ax.all(), av.all(), pw.all(), pd.all()],
             [wf.all_mut(), wd.all_mut()],
-            &mut mb.acc,
+            &mut pull,
         )
     };
-    take_force(&mut mb.acc, &mut mb.force);
-    body.accel(&mb.force, &mb.qa, &mb.pa, &mut mb.pdot);
+    stage_accel(tl, qs, ps, mb);
     for k in 0..body.count() {
-        state.q[k] = h6.mul_add(mb.sq[k] + mb.pa[k], state.q[k]);
-        state.p[k] = h6.mul_add(mb.sp[k] + mb.pdot[k], state.p[k]);
+        state.q[k] = h6.mul_add(ms.sq[k] + ps[k], state.q[k]);
+        state.p[k] = h6.mul_add(ms.sp[k] + mb.pdot[k], state.p[k]);
     }
     if E {
-        let total = mb.power + body.damping_power(&mb.pa);
+        let total = mb.power + body.damping_power(ps);
         mb.work = h6.mul_add(total, mb.work);
     }
     // Ghost and phantom lanes stay exactly zero (zero coefficients): `finite` is the nodes'.
