@@ -1,30 +1,10 @@
-//! Adaptive Dormand–Prince 5(4), following MATLAB's ode45 step by step:
-//! - the error of a step is `h ||sum_j E_j k_j||` in the mixed norm
-//!   `max_i |err_i| / max(atol, rtol max(|y_i|, |ynew_i|))` over every component of
-//!   `y = (x, v)`; the step is accepted when this is <= 1;
-//! - the initial step: `min(hmax, first output interval)`, reduced to
-//!   `0.8 rtol^(1/5) / ||f0 / max(|y0|, atol/rtol)||_inf` if larger; `hmax = 0.1 t_end`
-//!   (ode45's default MaxStep); `hmin = 16 eps(t)`;
-//! - after a rejection the step shrinks by `max(0.1, 0.8 err^(-1/5))` (first failure of the
-//!   step) or halves (further failures); after an accepted step without failure it grows by
-//!   `1 / (1.25 err^(1/5))`, at most 5x; the last step is stretched to end exactly on t_end
-//!   when within 10 % of it;
-//! - FSAL: the 7th stage's derivative is the next step's first;
-//! - output: the sample times inside each step come from ode45's continuous extension
-//!   `ntrp45` (4th order); the end time is hit exactly.
-//!
-//! The energy integrals (when requested) use the same stages and weights, but do not take part
-//! in the error control.
-//!
-//! A step is seven sweeps over the nodes, fused as the RK4 passes are: the first writes stage
-//! 2's state `y + h a21 k1`; each of the next five evaluates one stage's accelerations one SIMD
-//! vector at a time and, in the same sweep, writes the next stage's state
-//! `y + h sum_j a_sj k_j` (fused multiply-adds in j order); the last evaluates `f(y_new)` (the
-//! FSAL stage) and reduces the error norm. The stage velocities are the `x` derivatives, so
-//! they are stored once. Power sums for the energy balance use [`Stripes`], the same bits on
-//! every instruction set. The run stops at `max_steps` tried steps ([`Error::StepLimit`]) and
-//! polls the cancellation token between blocks of steps.
-use crate::cancel;
+//! The ode45 stepper of the lip chain: a step is seven sweeps over the nodes, fused as the RK4
+//! passes are. The first writes stage 2's state `y + h a21 k1`; each of the next five
+//! evaluates one stage's accelerations one SIMD vector at a time and, in the same sweep, writes
+//! the next stage's state `y + h sum_j a_sj k_j` (fused multiply-adds in j order); the last
+//! evaluates `f(y_new)` (the FSAL stage) and reduces the error norm. The stage velocities are
+//! the `x` derivatives, so they are stored once. Power sums for the energy balance use
+//! [`Stripes`], the same bits on every instruction set.
 use crate::dynamics::chain::{
     cut, for_vectors, ld, neighbours, node_accel, st, zero_ghost, NodeBuf, NodeConsts, PAD,
 };
@@ -33,66 +13,9 @@ use crate::error::{Error, Result};
 use crate::kernels::isa::dispatch_kernel;
 use crate::kernels::lanes::{Lanes, Stripes};
 
-use super::rk4::all_finite;
-use super::{non_finite_error, poll_block, Prepared, Sink};
-
-const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
-const A: [[f64; 6]; 7] = [
-    [0.0; 6],
-    [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
-    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [
-        19372.0 / 6561.0,
-        -25360.0 / 2187.0,
-        64448.0 / 6561.0,
-        -212.0 / 729.0,
-        0.0,
-        0.0,
-    ],
-    [
-        9017.0 / 3168.0,
-        -355.0 / 33.0,
-        46732.0 / 5247.0,
-        49.0 / 176.0,
-        -5103.0 / 18656.0,
-        0.0,
-    ],
-    [
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-    ],
-];
-/// 5th-order minus 4th-order weights (ode45's E).
-const E_WEIGHTS: [f64; 7] = [
-    71.0 / 57600.0,
-    0.0,
-    -71.0 / 16695.0,
-    71.0 / 1920.0,
-    -17253.0 / 339200.0,
-    22.0 / 525.0,
-    -1.0 / 40.0,
-];
-/// ntrp45: `y(t + s h) = y + h sum_j k_j (BI[j][0] s + BI[j][1] s^2 + BI[j][2] s^3 + BI[j][3] s^4)`.
-const BI: [[f64; 4]; 7] = [
-    [1.0, -183.0 / 64.0, 37.0 / 12.0, -145.0 / 128.0],
-    [0.0, 0.0, 0.0, 0.0],
-    [0.0, 1500.0 / 371.0, -1000.0 / 159.0, 1000.0 / 371.0],
-    [0.0, -125.0 / 32.0, 125.0 / 12.0, -375.0 / 64.0],
-    [0.0, 9477.0 / 3392.0, -729.0 / 106.0, 25515.0 / 6784.0],
-    [0.0, -11.0 / 7.0, 11.0 / 3.0, -55.0 / 28.0],
-    [0.0, 1.5, -4.0, 2.5],
-];
-
-/// Spacing of doubles at |t| (MATLAB's eps(t)).
-fn eps_at(t: f64) -> f64 {
-    let a = t.abs();
-    f64::from_bits(a.to_bits() + 1) - a
-}
+use super::super::rk4::all_finite;
+use super::super::{non_finite_error, Prepared, Sink};
+use super::{drive, weighted, LastPass, Stepper, A, C, E_WEIGHTS};
 
 /// The inputs of a pass shared by every stage: the chain, `omega` and the padded per-mass
 /// normal forces at the stage time, the step, and the step's start state `(x, v)`.
@@ -103,30 +26,6 @@ struct PassIn<'a> {
     h: f64,
     x: &'a [f64],
     v: &'a [f64],
-}
-
-/// `sum_{j<=s} w[j] k_j` over one vector of nodes: `w[0] k_0` then fused multiply-adds in j
-/// order, skipping zero weights (exact); `k_s` is `last` (the value just computed) and the
-/// others are loaded from `k[j]` at `j0`.
-macro_rules! weighted {
-    ($V:ty, $w:expr, $s:expr, $k:expr, $last:expr, $j0:expr) => {{
-        let w: &[f64] = &$w;
-        let s: usize = $s;
-        let term = |j: usize| -> $V {
-            if j == s {
-                $last
-            } else {
-                ld!($V, $k[j], $j0)
-            }
-        };
-        let mut acc = <$V>::splat(w[0]).mul(term(0));
-        for j in 1..=s {
-            if w[j] != 0.0 {
-                acc = <$V>::splat(w[j]).fma(term(j), acc);
-            }
-        }
-        acc
-    }};
 }
 
 /// Accelerations at `(x, v)` (the first stage of the run): `kv0`, and the friction and
@@ -245,13 +144,9 @@ fn stage_kernel<V: Lanes, M: Mu, const E: bool, const S: usize>(
     (pf.total(), pd.total())
 }
 
-/// What the last pass of a step gives.
-struct LastPass {
-    /// The error in ode45's norm (NaN if any component's is).
-    err: f64,
-    /// Whether the new state is finite (on the nodes).
-    finite: bool,
-    /// Power sums of the FSAL stage (per unit mass).
+/// The last pass's result and the FSAL stage's power sums (per unit mass).
+struct LastSums {
+    last: LastPass,
     pf: f64,
     pd: f64,
 }
@@ -270,7 +165,7 @@ fn last_kernel<V: Lanes, M: Mu, const E: bool>(
     kx: [&[f64]; 7],
     kv: [&[f64]; 7],
     kv_out: &mut [f64],
-) -> LastPass {
+) -> LastSums {
     let nc = pin.nc;
     let n = nc.n;
     let len = crate::dynamics::chain::padded_len(n);
@@ -328,9 +223,11 @@ fn last_kernel<V: Lanes, M: Mu, const E: bool>(
     } else {
         worst.max_lane()
     };
-    LastPass {
-        err,
-        finite: !bad_state.any_nan(),
+    LastSums {
+        last: LastPass {
+            err,
+            finite: !bad_state.any_nan(),
+        },
         pf: pf.total(),
         pd: pd.total(),
     }
@@ -388,7 +285,7 @@ dispatch_kernel! {
     fn last<M: Mu; const E: bool>(
         law: &M, pin: &PassIn<'_>, tol: (f64, f64), xs: &[f64], kx: [&[f64]; 7],
         kv: [&[f64]; 7], kv_out: &mut [f64]
-    ) -> LastPass => last_kernel
+    ) -> LastSums => last_kernel
 }
 
 dispatch_kernel! {
@@ -396,17 +293,6 @@ dispatch_kernel! {
         n: usize, h: f64, w: &[f64; 7], x: &[f64], v: &[f64], kx: [&[f64]; 7],
         kv: [&[f64]; 7], xi: &mut [f64], vi: &mut [f64]
     ) => interpolate_kernel
-}
-
-/// Run the whole interval; returns (accepted, rejected) steps.
-pub(super) fn run(p: &Prepared<'_>, sink: &mut Sink<'_>) -> Result<(usize, usize)> {
-    with_kernel!(p.problem.friction, k => {
-        if p.energy {
-            run_law::<_, true>(p, k, sink)
-        } else {
-            run_law::<_, false>(p, k, sink)
-        }
-    })
 }
 
 /// The step's state and stages (zero-based s = 0..6), padded: `x`, `v` at the step start; the
@@ -540,216 +426,164 @@ fn try_step<M: Mu, const E: bool>(
         kv_hi[0].all_mut(),
     );
     pw[6] = (m * last.pf, m * last.pd);
-    last
+    last.last
 }
 
-fn run_law<M: Mu, const E: bool>(
-    p: &Prepared<'_>,
-    law: &M,
-    sink: &mut Sink<'_>,
-) -> Result<(usize, usize)> {
-    let prob = p.problem;
-    let n = prob.radius.len();
-    let nc = NodeConsts::new(&p.chain, &prob.radius);
-    let inv_m = 1.0 / p.chain.m;
-    let mut inp = Inputs {
-        p,
-        inv_m,
-        constant_force: prob.normal_force.is_constant(),
-        nm: NodeBuf::zeros(n),
-    };
-    prob.normal_force.eval_into(0.0, inv_m, inp.nm.nodes_mut(n));
-    let (rtol, atol) = (p.rtol, p.atol);
-    let pow = 0.2;
-    let t_final = p.sample_time(p.samples);
-    let hmax = 0.1 * t_final;
-    let z = || NodeBuf::zeros(n);
-    let mut b = StepBufs {
-        x: NodeBuf::from_nodes(&prob.x0),
-        v: NodeBuf::from_nodes(&prob.v0),
-        xs: [z(), z()],
-        kx: std::array::from_fn(|_| z()),
-        kv: std::array::from_fn(|_| z()),
-    };
-    let mut xi = z();
-    let mut vi = z();
-    // Power of each stage (W): (friction, damping).
-    let mut pw = [(0.0, 0.0); 7];
-    let (mut work, mut diss) = (0.0, 0.0);
+/// The chain under the ode45 controller: its kernels, inputs and buffers.
+struct ChainStepper<'a, M: Mu, const E: bool> {
+    p: &'a Prepared<'a>,
+    law: &'a M,
+    nc: NodeConsts,
+    inp: Inputs<'a>,
+    b: StepBufs,
+    /// Interpolated state of a sample.
+    xi: NodeBuf,
+    vi: NodeBuf,
+    /// Power of each stage (W): (friction, damping).
+    pw: [(f64, f64); 7],
+}
 
-    sink.push(&p.chain, 0.0, b.x.nodes(n), b.v.nodes(n), 0.0, 0.0);
-    {
-        let omega = inp.at(0.0);
-        let pin = PassIn {
-            nc: &nc,
-            omega,
-            nm: inp.nm.all(),
-            h: 0.0,
-            x: b.x.all(),
-            v: b.v.all(),
+impl<'a, M: Mu, const E: bool> ChainStepper<'a, M, E> {
+    fn new(p: &'a Prepared<'a>, law: &'a M) -> ChainStepper<'a, M, E> {
+        let prob = p.problem;
+        let n = prob.radius.len();
+        let inv_m = 1.0 / p.chain.m;
+        let mut inp = Inputs {
+            p,
+            inv_m,
+            constant_force: prob.normal_force.is_constant(),
+            nm: NodeBuf::zeros(n),
         };
-        let (pf0, pd0) = eval::<M, E>(p.isa, law, &pin, b.kv[0].all_mut());
-        pw[0] = (p.chain.m * pf0, p.chain.m * pd0);
+        prob.normal_force.eval_into(0.0, inv_m, inp.nm.nodes_mut(n));
+        let z = || NodeBuf::zeros(n);
+        ChainStepper {
+            p,
+            law,
+            nc: NodeConsts::new(&p.chain, &prob.radius),
+            inp,
+            b: StepBufs {
+                x: NodeBuf::from_nodes(&prob.x0),
+                v: NodeBuf::from_nodes(&prob.v0),
+                xs: [z(), z()],
+                kx: std::array::from_fn(|_| z()),
+                kv: std::array::from_fn(|_| z()),
+            },
+            xi: z(),
+            vi: z(),
+            pw: [(0.0, 0.0); 7],
+        }
     }
 
-    // Initial step (ode45).
-    let threshold = atol / rtol;
-    let mut t = 0.0_f64;
-    let mut absh = hmax.min(p.sample_time(1));
-    let mut rh = 0.0_f64;
-    {
-        let (x, v, a) = (b.x.nodes(n), b.v.nodes(n), b.kv[0].nodes(n));
+    fn n(&self) -> usize {
+        self.p.problem.radius.len()
+    }
+}
+
+impl<M: Mu, const E: bool> Stepper for ChainStepper<'_, M, E> {
+    fn start(&mut self, sink: &mut Sink<'_>) {
+        let (p, n) = (self.p, self.n());
+        sink.push(
+            &p.chain,
+            0.0,
+            self.b.x.nodes(n),
+            self.b.v.nodes(n),
+            0.0,
+            0.0,
+        );
+        let omega = self.inp.at(0.0);
+        let pin = PassIn {
+            nc: &self.nc,
+            omega,
+            nm: self.inp.nm.all(),
+            h: 0.0,
+            x: self.b.x.all(),
+            v: self.b.v.all(),
+        };
+        let (pf0, pd0) = eval::<M, E>(p.isa, self.law, &pin, self.b.kv[0].all_mut());
+        self.pw[0] = (p.chain.m * pf0, p.chain.m * pd0);
+    }
+
+    fn initial_rate(&self, threshold: f64) -> f64 {
+        let n = self.n();
+        let (x, v, a) = (self.b.x.nodes(n), self.b.v.nodes(n), self.b.kv[0].nodes(n));
+        let mut rh = 0.0_f64;
         for (y, fy) in x.iter().chain(v).zip(v.iter().chain(a)) {
             rh = rh.max(fy.abs() / y.abs().max(threshold));
         }
+        rh
     }
-    rh /= 0.8 * rtol.powf(pow);
-    if absh * rh > 1.0 {
-        absh = 1.0 / rh;
-    }
-    absh = absh.max(16.0 * eps_at(t));
 
-    let block = poll_block(n) as u64;
-    let mut next_sample = 1usize;
-    let mut accepted = 0usize;
-    let mut rejected = 0usize;
-    let mut done = false;
-    while !done {
-        let hmin = 16.0 * eps_at(t);
-        absh = hmax.min(absh.max(hmin));
-        let mut h = absh;
-        if 1.1 * absh >= (t_final - t).abs() {
-            h = t_final - t;
-            absh = h.abs();
-            done = true;
-        }
-        let mut nofailed = true;
-        let (t_new, err, finite) = loop {
-            let tried = (accepted + rejected) as u64;
-            if tried >= p.max_steps {
-                return Err(Error::StepLimit {
-                    t,
-                    t_end: t_final,
-                    steps: tried,
-                    rejected: rejected as u64,
-                    max_steps: p.max_steps,
-                });
-            }
-            if tried.is_multiple_of(block) {
-                cancel::poll(
-                    p.cancel,
-                    "simulate (dopri5, microseconds of simulated time)",
-                    (t * 1e6) as u64,
-                    (t_final * 1e6) as u64,
-                )?;
-            }
-            let mut t_new = t + h;
-            if done {
-                t_new = t_final;
-            }
-            h = t_new - t;
-            let last = try_step::<M, E>(law, &nc, &mut inp, &mut b, t, h, &mut pw);
-            let err = last.err;
-            if err > 1.0 {
-                rejected += 1;
-                if absh <= hmin {
-                    return Err(Error::StepSizeTooSmall {
-                        t,
-                        h: absh,
-                        h_min: hmin,
-                    });
-                }
-                if nofailed {
-                    nofailed = false;
-                    absh = hmin.max(absh * 0.1_f64.max(0.8 * err.powf(-pow)));
-                } else {
-                    absh = hmin.max(0.5 * absh);
-                }
-                h = absh;
-                done = false;
-                continue;
-            }
-            break (t_new, err, last.finite);
-        };
-        accepted += 1;
+    fn try_step(&mut self, t: f64, h: f64) -> LastPass {
+        try_step::<M, E>(
+            self.law,
+            &self.nc,
+            &mut self.inp,
+            &mut self.b,
+            t,
+            h,
+            &mut self.pw,
+        )
+    }
+
+    fn new_state_error(&self, t_new: f64) -> Option<Error> {
         // The new state: stage 6's, x in xs[1] and v in kx[6].
-        let finite = finite || {
-            let nodes = PAD..PAD + n;
-            all_finite(&b.xs[1].all()[nodes.clone()]) && all_finite(&b.kx[6].all()[nodes])
-        };
-        if !finite {
-            return Err(non_finite_error(t_new, b.xs[1].nodes(n), b.kx[6].nodes(n)));
+        let nodes = PAD..PAD + self.n();
+        let (x, v) = (
+            &self.b.xs[1].all()[nodes.clone()],
+            &self.b.kx[6].all()[nodes],
+        );
+        (!(all_finite(x) && all_finite(v))).then(|| non_finite_error(t_new, x, v))
+    }
+
+    fn powers(&self) -> &[(f64, f64); 7] {
+        &self.pw
+    }
+
+    fn push_new(&mut self, sink: &mut Sink<'_>, ts: f64, (work, diss): (f64, f64)) {
+        let n = self.n();
+        let (x, v) = (self.b.xs[1].nodes(n), self.b.kx[6].nodes(n));
+        sink.push(&self.p.chain, ts, x, v, work, diss);
+    }
+
+    fn push_interpolated(
+        &mut self,
+        sink: &mut Sink<'_>,
+        ts: f64,
+        h: f64,
+        w: &[f64; 7],
+        (work, diss): (f64, f64),
+    ) {
+        let (p, b, n) = (self.p, &self.b, self.n());
+        let (x, v) = (b.x.all(), b.v.all());
+        let mut kxs: [&[f64]; 7] = [v; 7];
+        for j in 1..7 {
+            kxs[j] = b.kx[j].all();
         }
-        let mut work_new = work;
-        let mut diss_new = diss;
-        if p.energy {
-            let bw = &A[6];
-            let (mut sw, mut sd) = (0.0, 0.0);
-            for (&bj, &(pf, pd)) in bw.iter().zip(&pw) {
-                sw += bj * pf;
-                sd += bj * pd;
-            }
-            work_new = work + h * sw;
-            diss_new = diss + h * sd;
-        }
-        // Samples inside (t, t_new]: interpolate; the end of the step is the new state.
-        while next_sample <= p.samples && p.sample_time(next_sample) <= t_new {
-            let ts = p.sample_time(next_sample);
-            if ts == t_new {
-                sink.push(
-                    &p.chain,
-                    ts,
-                    b.xs[1].nodes(n),
-                    b.kx[6].nodes(n),
-                    work_new,
-                    diss_new,
-                );
-            } else {
-                let s = (ts - t) / h;
-                let mut w = [0.0; 7];
-                for (wj, bi) in w.iter_mut().zip(&BI) {
-                    *wj = s * (bi[0] + s * (bi[1] + s * (bi[2] + s * bi[3])));
-                }
-                let (x, v) = (b.x.all(), b.v.all());
-                let mut kxs: [&[f64]; 7] = [v; 7];
-                for j in 1..7 {
-                    kxs[j] = b.kx[j].all();
-                }
-                let kvs: [&[f64]; 7] = std::array::from_fn(|j| b.kv[j].all());
-                interpolate(p.isa, n, h, &w, x, v, kxs, kvs, xi.all_mut(), vi.all_mut());
-                let (ew, ed) = if p.energy {
-                    let (mut sw, mut sd) = (0.0, 0.0);
-                    for (j, &wj) in w.iter().enumerate() {
-                        sw += wj * pw[j].0;
-                        sd += wj * pw[j].1;
-                    }
-                    (work + h * sw, diss + h * sd)
-                } else {
-                    (0.0, 0.0)
-                };
-                sink.push(&p.chain, ts, xi.nodes(n), vi.nodes(n), ew, ed);
-            }
-            next_sample += 1;
-        }
-        if done {
-            break;
-        }
-        if nofailed {
-            let temp = 1.25 * err.powf(pow);
-            if temp > 0.2 {
-                absh /= temp;
-            } else {
-                absh *= 5.0;
-            }
-        }
-        t = t_new;
-        // FSAL: the new state and its derivative start the next step.
+        let kvs: [&[f64]; 7] = std::array::from_fn(|j| b.kv[j].all());
+        let (xi, vi) = (self.xi.all_mut(), self.vi.all_mut());
+        interpolate(p.isa, n, h, w, x, v, kxs, kvs, xi, vi);
+        sink.push(&p.chain, ts, self.xi.nodes(n), self.vi.nodes(n), work, diss);
+    }
+
+    fn accept(&mut self) {
+        let b = &mut self.b;
         std::mem::swap(&mut b.x, &mut b.xs[1]);
         std::mem::swap(&mut b.v, &mut b.kx[6]);
         b.kv.swap(0, 6);
-        pw[0] = pw[6];
-        work = work_new;
-        diss = diss_new;
+        self.pw[0] = self.pw[6];
     }
-    Ok((accepted, rejected))
+}
+
+/// Run the whole interval; returns (accepted, rejected) steps.
+pub(in crate::dynamics::integrate) fn run(
+    p: &Prepared<'_>,
+    sink: &mut Sink<'_>,
+) -> Result<(usize, usize)> {
+    with_kernel!(p.problem.friction, k => {
+        if p.energy {
+            drive(p, &mut ChainStepper::<_, true>::new(p, k), sink)
+        } else {
+            drive(p, &mut ChainStepper::<_, false>::new(p, k), sink)
+        }
+    })
 }
