@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 use wiperrs_core::{
     body_modes, simulate, stability_limit, Body, BodyParams, FrictionLaw, Isa, Keep, LipParams,
-    NormalForce, Options, Problem, Schedule,
+    Method, NormalForce, Options, Problem, Schedule,
 };
 
 const L: f64 = 0.65;
@@ -288,4 +288,52 @@ fn the_step_guard_names_the_two_layer_limit() {
     let dt = 1e-5_f64.min(limit.dt_max);
     let tr = simulate(&problem, &Options::rk4(0.1, dt, 1.0 / dt / 10.0)).unwrap();
     assert!(tr.x.iter().all(|v| v.abs() < 1e-2));
+}
+
+#[test]
+fn dopri5_agrees_with_rk4_and_closes_the_energy_balance() {
+    let mut problem = sliding(77);
+    problem.omega = Schedule::Constant(5.0);
+    let rk4 = simulate(&problem, &Options::rk4(0.05, 2.5e-6, 2e3)).unwrap();
+    let mut o = Options::rk4(0.05, 2.5e-6, 2e3);
+    o.method = Method::Dopri5;
+    o.rtol = 1e-9;
+    o.atol = 1e-14;
+    o.energy = true;
+    let dp = simulate(&problem, &o).unwrap();
+    let scale = rk4.x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let worst = rk4
+        .x
+        .iter()
+        .zip(&dp.x)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-6 * scale, "lip: {worst:e} of {scale:e}");
+    let bscale = rk4.body_x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let bworst = rk4
+        .body_x
+        .iter()
+        .zip(&dp.body_x)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(bworst < 1e-6 * bscale, "body: {bworst:e} of {bscale:e}");
+    let e = dp.energy.as_ref().unwrap();
+    let last = e.stored.len() - 1;
+    let residual = (0..=last)
+        .map(|j| ((e.stored[j] - e.stored[0]) - (e.friction_work[j] - e.dissipated[j])).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        residual <= 1e-8 * e.friction_work[last].abs(),
+        "residual {residual:e}"
+    );
+    // Every instruction set gives the same bits.
+    for isa in Isa::all_supported() {
+        let mut oi = o.clone();
+        oi.isa = Some(isa);
+        let r = simulate(&problem, &oi).unwrap();
+        assert_eq!(
+            (r.x, r.body_x, r.steps),
+            (dp.x.clone(), dp.body_x.clone(), dp.steps)
+        );
+    }
 }

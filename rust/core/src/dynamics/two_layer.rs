@@ -163,6 +163,8 @@ pub struct TwoLayer {
     pub(crate) r: NodeBuf,
     /// `1 / (m_l w_i)`.
     pub(crate) inv_mass: Vec<f64>,
+    /// `m_l w_i` (kg), padded.
+    pub(crate) lip_mass: NodeBuf,
     pub(crate) kn: NodeBuf,
     pub(crate) cn: NodeBuf,
     /// The lip's own stiffness and damping per unit mass (1/s^2, 1/s), the same on every node.
@@ -209,6 +211,7 @@ impl TwoLayer {
             kl,
             cl,
             weight: NodeBuf::from_nodes(&model.weights),
+            lip_mass: NodeBuf::from_nodes(&model.lip_mass),
             kl_force: lip.stiffness,
             cl_force: lip.damping,
             body: modal,

@@ -842,13 +842,7 @@ fn run_two_layer(p: &Prepared<'_>, body: &Body, sink: &mut Sink<'_>) -> Result<R
             check_rk4_step(p.dt, &tl.rk4_limit(&p.problem.friction, &n_max))?;
             (rk4_two_layer::run(p, &tl, sink)?, 0)
         }
-        Method::Dopri5 => {
-            return Err(Error::InvalidParameter {
-                name: "method",
-                value: 1.0,
-                allowed: "rk4 for a run with a body (dopri5 comes next)",
-            })
-        }
+        Method::Dopri5 => dopri5::run_two_layer(p, &tl, sink)?,
     };
     Ok(RunStats {
         samples: sink.rows(),

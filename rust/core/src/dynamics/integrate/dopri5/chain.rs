@@ -15,7 +15,7 @@ use crate::kernels::lanes::{Lanes, Stripes};
 
 use super::super::rk4::all_finite;
 use super::super::{non_finite_error, Prepared, Sink};
-use super::{drive, weighted, LastPass, Stepper, A, C, E_WEIGHTS};
+use super::{drive, interpolate, weighted, LastPass, Stepper, A, C, E_WEIGHTS};
 
 /// The inputs of a pass shared by every stage: the chain, `omega` and the padded per-mass
 /// normal forces at the stage time, the step, and the step's start state `(x, v)`.
@@ -233,37 +233,6 @@ fn last_kernel<V: Lanes, M: Mu, const E: bool>(
     }
 }
 
-/// ntrp45 at `s` in the step: `xi = x + h sum_j w_j kx_j`, `vi` likewise, for every node
-/// (the sums in j order from zero, multiply then add: one expression tree on every path).
-#[inline(always)]
-#[allow(clippy::extra_unused_type_parameters, clippy::too_many_arguments)]
-fn interpolate_kernel<V>(
-    n: usize,
-    h: f64,
-    w: &[f64; 7],
-    x: &[f64],
-    v: &[f64],
-    kx: [&[f64]; 7],
-    kv: [&[f64]; 7],
-    xi: &mut [f64],
-    vi: &mut [f64],
-) {
-    let nodes = PAD..PAD + n;
-    let kx = kx.map(|k| &k[nodes.clone()]);
-    let kv = kv.map(|k| &k[nodes.clone()]);
-    let (x, v) = (&x[nodes.clone()], &v[nodes.clone()]);
-    let (xi, vi) = (&mut xi[nodes.clone()], &mut vi[nodes]);
-    for i in 0..n {
-        let (mut sx, mut sv) = (0.0, 0.0);
-        for j in 0..7 {
-            sx += w[j] * kx[j][i];
-            sv += w[j] * kv[j][i];
-        }
-        xi[i] = x[i] + h * sx;
-        vi[i] = v[i] + h * sv;
-    }
-}
-
 dispatch_kernel! {
     fn eval<M: Mu; const E: bool>(law: &M, pin: &PassIn<'_>, kv0: &mut [f64]) -> (f64, f64)
         => eval_kernel
@@ -286,13 +255,6 @@ dispatch_kernel! {
         law: &M, pin: &PassIn<'_>, tol: (f64, f64), xs: &[f64], kx: [&[f64]; 7],
         kv: [&[f64]; 7], kv_out: &mut [f64]
     ) -> LastSums => last_kernel
-}
-
-dispatch_kernel! {
-    fn interpolate<>(
-        n: usize, h: f64, w: &[f64; 7], x: &[f64], v: &[f64], kx: [&[f64]; 7],
-        kv: [&[f64]; 7], xi: &mut [f64], vi: &mut [f64]
-    ) => interpolate_kernel
 }
 
 /// The step's state and stages (zero-based s = 0..6), padded: `x`, `v` at the step start; the

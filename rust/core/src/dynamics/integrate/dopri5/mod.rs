@@ -27,7 +27,9 @@ pub(super) use chain::run;
 pub(super) use two_layer::run as run_two_layer;
 
 use crate::cancel;
+use crate::dynamics::chain::PAD;
 use crate::error::{Error, Result};
+use crate::kernels::isa::dispatch_kernel;
 
 use super::{poll_block, Prepared, Sink};
 
@@ -107,6 +109,44 @@ macro_rules! weighted {
     }};
 }
 pub(crate) use weighted;
+
+/// ntrp45 at `s` in the step: `xi = x + h sum_j w_j kx_j`, `vi` likewise, for every node
+/// (the sums in j order from zero, multiply then add: one expression tree on every path).
+#[inline(always)]
+#[allow(clippy::extra_unused_type_parameters, clippy::too_many_arguments)]
+fn interpolate_kernel<V>(
+    n: usize,
+    h: f64,
+    w: &[f64; 7],
+    x: &[f64],
+    v: &[f64],
+    kx: [&[f64]; 7],
+    kv: [&[f64]; 7],
+    xi: &mut [f64],
+    vi: &mut [f64],
+) {
+    let nodes = PAD..PAD + n;
+    let kx = kx.map(|k| &k[nodes.clone()]);
+    let kv = kv.map(|k| &k[nodes.clone()]);
+    let (x, v) = (&x[nodes.clone()], &v[nodes.clone()]);
+    let (xi, vi) = (&mut xi[nodes.clone()], &mut vi[nodes]);
+    for i in 0..n {
+        let (mut sx, mut sv) = (0.0, 0.0);
+        for j in 0..7 {
+            sx += w[j] * kx[j][i];
+            sv += w[j] * kv[j][i];
+        }
+        xi[i] = x[i] + h * sx;
+        vi[i] = v[i] + h * sv;
+    }
+}
+
+dispatch_kernel! {
+    pub(crate) fn interpolate<>(
+        n: usize, h: f64, w: &[f64; 7], x: &[f64], v: &[f64], kx: [&[f64]; 7],
+        kv: [&[f64]; 7], xi: &mut [f64], vi: &mut [f64]
+    ) => interpolate_kernel
+}
 
 /// Spacing of doubles at |t| (MATLAB's eps(t)).
 fn eps_at(t: f64) -> f64 {
