@@ -75,12 +75,13 @@ def stability_limit(
     friction: FrictionSpec,
     node_length: float,
     n_nodes: int,
-    max_force: float,
+    max_force: NDArray[np.float64],
     body: BodySpec | None = None,
     support: tuple[float, float] | None = None,
 ) -> tuple[float, float, float, float]:
     """The estimated RK4 stability limit: (dt_max, omega_max, rate, zeta_max); with a body,
-    of the two-layer blade held over `support`."""
+    of the two-layer blade held over `support`. `max_force`: each node's largest normal
+    force (N), as `simulate` bounds it."""
 
 def body_modes(
     *,

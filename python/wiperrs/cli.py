@@ -562,14 +562,25 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     findings = [{"number": f.number, "holds": bool(f.holds), "statement": f.statement,
                  "holds_in_variants": f.robustness[0], "variants": f.robustness[1]}
                 for f in result.findings]
+    moving = {f["number"]: f for f in result.results["blade_in_motion"]["findings"]}
     summary = {"out": str(result.out), "quick": bool(args.quick), "seconds": result.seconds,
-               "files": [str(p) for p in result.files], "findings": findings}
+               "files": [str(p) for p in result.files], "findings": findings,
+               "blade_in_motion": [{k: moving[n][k] for k in ("number", "holds",
+                                                               "holds_in_variants", "variants")}
+                                   for n in sorted(moving)]}
     held = sum(1 for f in result.findings if f.holds)
-    lines = [f"demo: {held} of {len(findings)} findings hold on the reference design; "
+    held_moving = sum(1 for f in moving.values() if f["holds"])
+    lines = [f"demo: {held} of {len(findings)} findings hold on the paper's chain, "
+             f"{held_moving} of {len(moving)} dynamic ones on the blade in motion; "
              f"{len(result.files)} files in {result.out} ({result.seconds:.1f} s; see report.md)"]
-    lines += [f"  finding {f['number']}: {'holds' if f['holds'] else 'does NOT hold'} "
-              f"(holds in {f['holds_in_variants']} of {f['variants']} variants)"
-              for f in findings]
+    for f in findings:
+        line = (f"  finding {f['number']}: {'holds' if f['holds'] else 'does NOT hold'} "
+                f"(holds in {f['holds_in_variants']} of {f['variants']} variants)")
+        if f["number"] in moving:
+            m = moving[f["number"]]
+            line += (f"; blade in motion: {'holds' if m['holds'] else 'does NOT hold'} "
+                     f"({m['holds_in_variants']} of {m['variants']})")
+        lines.append(line)
     _emit(args, summary, lines)
     return 0
 

@@ -371,6 +371,7 @@ class Design:
             blade=Blade.reference(),
             screen=Screen.arc(cases.NOMINAL_CURVATURE),
             lip=Lip.paper_chain(),
+            body=None,
             friction=Stribeck.reference(),
             **_PAPER_CHAIN_RUN,
         )

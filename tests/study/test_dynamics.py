@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import wiperrs
 from wiperrs import analysis, reference, study
 from wiperrs.study import measures
 from wiperrs.study.dynamics import uniform_friction, uniform_load
@@ -137,5 +138,30 @@ def test_cli_demo_quick_end_to_end(tmp_path: Path) -> None:
                            str(out)], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert (out / "report.md").exists()
-    assert "findings hold on the reference design" in proc.stdout, proc.stdout
+    assert "findings hold on the paper's chain" in proc.stdout, proc.stdout
+    assert "dynamic ones on the blade in motion" in proc.stdout, proc.stdout
     assert "variants)" in proc.stdout
+
+
+def test_demo_judges_the_blade_in_motion_beside_the_chain(
+        demo: tuple[Path, study.DemoResult]) -> None:
+    out, result = demo
+    from wiperrs.study.two_layer import two_layer_neighbourhood
+
+    assert (out / "fig24_two_layer_modes.png").stat().st_size > 10_000
+    assert (out / "fig25_two_layer_spectra.png").stat().st_size > 10_000
+    moving = result.results["blade_in_motion"]
+    assert [f["number"] for f in moving["findings"]] == [6, 7, 8, 9]
+    assert all(f["variants"] == len(two_layer_neighbourhood()) for f in moving["findings"])
+    # The body's modes are the blade's own: the lowest is the yaw on the arm, far below the
+    # chain's 41 Hz node, and the lip tip rings at sqrt(k_l / m_l) / 2 pi.
+    lip = wiperrs.Lip.reference()
+    assert moving["lip_tip_frequency_Hz"] == pytest.approx(lip.node_frequency, rel=1e-12)
+    assert moving["body_mode_frequencies_Hz"][0] < 10.0
+    report = (out / "report.md").read_text()
+    assert "## The paper's chain and the blade in motion" in report
+    for f in moving["findings"]:
+        chain = next(c for c in result.findings if c.number == f["number"])
+        if chain.holds != f["holds"] or any(
+                a.holds != b["holds"] for a, b in zip(chain.checks, f["checks"], strict=True)):
+            assert f"Finding {f['number']} differs between the models:" in report

@@ -160,7 +160,7 @@ class Body:
         >>> f = wiperrs.Body.reference().mode_frequencies(wiperrs.Blade.reference(), 0.5,
         ...                                              count=4)
         >>> [round(float(v), 1) for v in f]
-        [9.3, 46.9, 95.7, 263.1]
+        [5.6, 40.4, 84.4, 258.8]
         """
         frequencies, _ = self.modes(blade, attachment, lip=lip, count=count)
         return frequencies

@@ -798,7 +798,7 @@ def stable_dt(
     RK4's stability region (2.78 on the negative real axis, 2.8 for lightly damped
     oscillation, 2.6 anywhere in the left half-plane). With a ``body`` (and its ``support``)
     the same bounds come from Gershgorin's circles of the lip nodes and the kept body modes,
-    every node taken at the largest force.
+    each node taken at its own largest force (as :func:`simulate` guards it).
     """
     lip = _lip(lip)
     law = check_law(friction)
@@ -812,7 +812,7 @@ def stable_dt(
         friction=law._spec(),
         node_length=ds,
         n_nodes=r.size,
-        max_force=float(rows.max()),
+        max_force=np.ascontiguousarray(rows.max(axis=0)),
         body=None if body is None else body._spec(),
         support=extent,
     )

@@ -24,6 +24,9 @@ from .optimised import optimised_part
 from .report import scan_section, write_report
 from .robustness import foundation_scan, robustness_study, speed_scan
 from .stability import linear_notes, stability_figures, stability_results, stability_study
+from .two_layer import two_layer_study
+from .two_layer_figures import two_layer_figures
+from .two_layer_report import model_section, two_layer_results
 from .types import Finding
 
 
@@ -83,6 +86,8 @@ def run_demo(out: Path | str = "wiperrs-demo", *, quick: bool = False,
     say(f"findings 1-9 on the reference design and its variants ({t_end:g} s speed steps)")
     ref, result.findings = robustness_study(t_end=t_end, progress=say)
     scans = [foundation_scan(say), speed_scan(ref.contact, t_end=t_end, progress=say)]
+    say("findings 6-9 on the blade in motion (the two-layer reference) and its variants")
+    moving = two_layer_study(ref.contact, t_end=t_end, progress=say)
     say("linear stability of steady sliding: the cases, the onset, a map, a wipe cycle")
     linear = stability_study(ref.dynamics, ref.contact, quick=quick)
     notes = linear_notes(linear, ref.dynamics.design.omega)
@@ -93,6 +98,8 @@ def run_demo(out: Path | str = "wiperrs-demo", *, quick: bool = False,
     save(fig18_robustness(result.findings), out / "fig18_robustness.png", result.files)
     save(fig19_scans(scans), out / "fig19_where_findings_hold.png", result.files)
     result.files += stability_figures(linear, out)
+    result.files += two_layer_figures(moving, ref.dynamics, out)
+    result.results["blade_in_motion"] = two_layer_results(moving)
     result.results["stability"] = stability_results(linear)
     result.results["scans"] = [{"field": s.field, "unit": s.unit, "values": s.values,
                                 "holds": {str(n): s.holds_at(n)
@@ -117,7 +124,8 @@ def run_demo(out: Path | str = "wiperrs-demo", *, quick: bool = False,
     result.files.append(out / "results.json")
     write_report(out / "report.md", findings=result.findings, results=result.results,
                  files=result.files, seconds=result.seconds,
-                 sections=[scan_section(scans), optimised_section])
+                 sections=[model_section(result.findings, moving, ref.dynamics),
+                           scan_section(scans), optimised_section])
     result.files.append(out / "report.md")
     say(f"done in {result.seconds:.1f} s: {out}")
     return result

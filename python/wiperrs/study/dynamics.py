@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -20,7 +20,8 @@ import numpy as np
 from .. import cases, validity
 from .._common.types import FloatArray
 from ..design import Design
-from ..dynamics.simulate import simulate
+from ..dynamics.simulate import simulate, stable_dt
+from ..errors import InputError
 from .contact import ContactStudy
 from .measures import Response, respond
 from .types import Check, Finding
@@ -76,18 +77,51 @@ def uniform_friction(design: Design) -> FloatArray:
 
 
 def _runner(design: Design) -> Callable[[FloatArray, Any, float | None], Any]:
+    """One speed step of the design's model. The whole blade carries the design's body (if
+    any) held over its connector; the single node (``node_length`` given) is one lip node on
+    a fixed base in both models: the node alone, without the neighbours it is tied to."""
+    support = design.support() if design.body is not None else None
+
     def run(force: FloatArray, radius: Any, node_length: float | None) -> Any:
+        alone = node_length is not None
         return simulate(force, radius, design.omega, design.t_end, lip=design.lip,
                         friction=design.friction, dt=design.dt,
-                        sample_rate=design.sample_rate, node_length=node_length)
+                        sample_rate=design.sample_rate, node_length=node_length,
+                        body=None if alone else design.body,
+                        support=None if alone else support)
     return run
+
+
+#: RK4 steps the study falls back to (s), a 1-2-5 series: where a case's stability limit is
+#: below the design's own ``dt``, every run of that design takes the largest of these below
+#: the smallest limit (one step for all its cases, so they compare at equal numerics).
+STEP_SERIES = (1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7)
+
+
+def study_step(design: Design, jobs: dict[str, tuple[FloatArray, Any, float | None]]) -> float:
+    """The RK4 step of a design's speed steps: its ``dt`` if every case is stable at it, else
+    the largest step of :data:`STEP_SERIES` below the smallest stability limit (the light lip
+    tip of the blade in motion on a heel-loaded case needs 6e-6 s)."""
+    limit = min(stable_dt(force, radius, lip=design.lip, friction=design.friction,
+                          node_length=length,
+                          body=None if length is not None else design.body,
+                          support=None if length is not None or design.body is None
+                          else design.support())
+                for force, radius, length in jobs.values())
+    if design.dt <= limit:
+        return design.dt
+    step = next((dt for dt in STEP_SERIES if dt <= limit), None)
+    if step is None:
+        raise InputError(f"the speed steps need an RK4 step below {limit:g} s, under the "
+                         f"study's smallest {STEP_SERIES[-1]:g} s: the design is too stiff "
+                         "for the study's fixed-step runs")
+    return step
 
 
 def dynamics_study(design: Design, contacts: ContactStudy, *,
                    threads: int | None = None) -> DynamicsStudy:
     """Run the speed steps (in parallel: each run releases the GIL) and measure them."""
     b = design.blade
-    run = _runner(design)
     centre = (b.n_nodes - 1) // 2
     nominal = contacts.by_curvature[1]
     jobs: dict[str, tuple[FloatArray, Any, float | None]] = {}
@@ -101,6 +135,8 @@ def dynamics_study(design: Design, contacts: ContactStudy, *,
     jobs["uniform friction"] = (u_friction, b.radius, None)
     jobs["single node at the centre"] = (nominal.force[centre:centre + 1],
                                          b.radius[centre:centre + 1], b.ds)
+    design = replace(design, dt=study_step(design, jobs))
+    run = _runner(design)
     workers = threads or min(8, os.cpu_count() or 1)
     with validity.silenced(), ThreadPoolExecutor(max_workers=workers) as pool:
         futures = {k: pool.submit(run, *v) for k, v in jobs.items()}

@@ -337,3 +337,44 @@ fn dopri5_agrees_with_rk4_and_closes_the_energy_balance() {
         );
     }
 }
+
+/// With every body mode above the cutoff the body keeps no mode and stays at rest: the lip is
+/// then the paper's chain on a fixed base, node for node (every lip node `ds` long, as the
+/// chain's), to rounding, with both integrators.
+#[test]
+fn a_body_that_keeps_no_mode_is_the_paper_chain() {
+    let n = 77;
+    let mut problem = sliding(n);
+    problem.lip = LipParams {
+        mass: 0.15,
+        stiffness: 1e4,
+        damping: 3.87,
+        coupling_stiffness: 0.34,
+        coupling_damping: 1.3e-4,
+    };
+    problem.omega = Schedule::Constant(2.36);
+    let body = problem.body.as_mut().unwrap();
+    body.params.support_stiffness = 1e12;
+    body.params.bending_stiffness = 1e6;
+    body.mode_cutoff = 1.0;
+    let mut adaptive = Options::rk4(0.2, 1e-4, 1e3);
+    adaptive.method = Method::Dopri5;
+    for o in [Options::rk4(0.2, 1e-4, 1e3), adaptive] {
+        let moving = simulate(&problem, &o).unwrap();
+        assert_eq!(moving.body_modes, 0);
+        assert!(moving.body_x.iter().all(|&y| y == 0.0));
+        let mut chain = problem.clone();
+        chain.body = None;
+        let fixed = simulate(&chain, &o).unwrap();
+        let scale = fixed.x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let worst = moving
+            .x
+            .iter()
+            .zip(&fixed.x)
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            scale > 1e-5 && worst <= 1e-9 * scale,
+            "{worst:e} of {scale:e}"
+        );
+    }
+}

@@ -69,7 +69,8 @@ fn schedule(
 }
 
 /// The estimated RK4 stability limit: (dt_max, omega_max, rate, zeta_max); with a body, of
-/// the two-layer blade held over `support`.
+/// the two-layer blade held over `support`. `max_force`: each node's largest normal force
+/// (N), length `n_nodes`, as `simulate` bounds it (the chain uses their maximum).
 #[pyfunction]
 #[pyo3(signature = (*, lip, friction, node_length, n_nodes, max_force, body=None, support=None))]
 #[allow(clippy::too_many_arguments)]
@@ -79,16 +80,23 @@ pub fn stability_limit(
     friction: PyRef<'_, FrictionSpec>,
     node_length: f64,
     n_nodes: usize,
-    max_force: f64,
+    max_force: PyReadonlyArray1<'_, f64>,
     body: Option<PyRef<'_, BodySpec>>,
     support: Option<(f64, f64)>,
 ) -> PyResult<(f64, f64, f64, f64)> {
+    let max_force = slice1(&max_force, "max_force")?.to_vec();
+    if max_force.len() != n_nodes {
+        return Err(input_error(format!(
+            "max_force has {} values, expected n_nodes = {n_nodes} (one per node)",
+            max_force.len()
+        )));
+    }
     let problem = Problem {
         lip: lip.core(),
         node_length,
         friction: friction.core(),
         radius: vec![0.0; n_nodes],
-        normal_force: NormalForce::Constant(vec![max_force; n_nodes]),
+        normal_force: NormalForce::Constant(max_force),
         omega: Schedule::Constant(0.0),
         x0: vec![0.0; n_nodes],
         v0: vec![0.0; n_nodes],

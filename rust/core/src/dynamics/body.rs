@@ -135,8 +135,7 @@ pub fn body_modes(
     let mass: Vec<f64> = model
         .body_mass
         .iter()
-        .zip(&model.weights)
-        .map(|(m, w)| m + lip_mass * w)
+        .map(|m| m + lip_mass * model.lip_weight)
         .collect();
     model.body_modes(&mass, keep)
 }
@@ -191,13 +190,17 @@ pub struct TwoLayerModel {
     pub n: usize,
     /// Node spacing (m).
     pub ds: f64,
-    /// Node weights `w_i` (m).
+    /// The body's node weights `w_i` (m): `ds`, `ds/2` at the ends (the trapezoid rule that
+    /// makes the free–free beam converge at second order).
     pub weights: Vec<f64>,
-    /// Lip node masses `m_l w_i` (kg).
+    /// The lip's node length (m): `ds` on every node, as the paper's chain
+    /// ([`crate::dynamics::chain`]) has it, so that the lip on a fixed body is that chain.
+    pub lip_weight: f64,
+    /// Lip node masses `m_l ds` (kg).
     pub lip_mass: Vec<f64>,
-    /// Lip–body tie stiffness per node `k_l w_i` (N/m).
+    /// Lip–body tie stiffness per node `k_l ds` (N/m).
     pub tie_k: Vec<f64>,
-    /// Lip–body tie damping per node `c_l w_i` (N s/m).
+    /// Lip–body tie damping per node `c_l ds` (N s/m).
     pub tie_c: Vec<f64>,
     /// Lip neighbour spring `k_c / ds` (N/m).
     pub kc: f64,
@@ -229,7 +232,9 @@ impl TwoLayerModel {
         let p = &body.params;
         let weights = node_weights(n, ds);
         let shares = support_shares(n, ds, body.support);
-        let scaled = |c: f64| weights.iter().map(|w| c * w).collect::<Vec<f64>>();
+        // The lip's nodes are the chain's: every one `ds` long (the body's ends are half
+        // cells; the lip on a fixed body is then the paper's chain exactly).
+        let scaled = |c: f64| vec![c * ds; n];
         let body_mass = weights
             .iter()
             .zip(&shares)
@@ -253,6 +258,7 @@ impl TwoLayerModel {
             support_k: shares.iter().map(|a| p.support_stiffness * a).collect(),
             bend: p.bending_stiffness / (ds * ds * ds),
             weights,
+            lip_weight: ds,
         })
     }
 

@@ -7,10 +7,11 @@
 //! (the body's pull through the tie):
 //! `x_i'' = mu(V_i - x_i') N_i / (m_l w_i) - (k0 x_i - kn_i (x_{i-1} + x_{i+1}))
 //!          - (c0 x_i' - cn_i (x'_{i-1} + x'_{i+1})) + g_i`,
-//! `kn_i = (k_c / ds) / (m_l w_i)`, `k0 = k_l / m_l + deg_i kn_i = k_l / m_l + 2 k_c / (m_l ds)`
-//! on every node (an end node has one neighbour and half the mass), and the same for damping.
-//! Per mode: `q'' = Phi^T h - K_q q - D_q q'` with `h_i = w_i (k_l x_i + c_l x_i')`,
-//! `K_q = diag(omega^2) + Phi^T diag(k_l w) Phi`, `D_q = Phi^T diag(c_b w + C_a a + c_l w) Phi`.
+//! `kn = (k_c / ds) / (m_l ds)`, `k0_i = k_l / m_l + deg_i kn` (`deg_i` = 2 inside, 1 at a
+//! free end: every lip node is `ds` long, as the chain's), and the same for damping.
+//! Per mode: `q'' = Phi^T h - K_q q - D_q q'` with `h_i = ds (k_l x_i + c_l x_i')`,
+//! `K_q = diag(omega^2) + Phi^T diag(k_l ds) Phi`, `D_q = Phi^T diag(c_b w + C_a a + c_l ds) Phi`
+//! (`w_i` the body's node weights).
 //!
 //! The lip nodes' arrays are padded as the chain's ([`crate::dynamics::chain::PAD`]), every
 //! per-node coefficient zero on the ghosts and phantoms, so those slots stay exactly zero and
@@ -167,16 +168,18 @@ pub struct TwoLayer {
     pub(crate) lip_mass: NodeBuf,
     pub(crate) kn: NodeBuf,
     pub(crate) cn: NodeBuf,
-    /// The lip's own stiffness and damping per unit mass (1/s^2, 1/s), the same on every node.
-    pub(crate) k0: f64,
-    pub(crate) c0: f64,
+    /// The lip's own stiffness and damping per unit mass (1/s^2, 1/s), padded: the tie plus
+    /// one neighbour spring per neighbour (zero on ghosts and phantoms).
+    pub(crate) k0: NodeBuf,
+    pub(crate) c0: NodeBuf,
     /// `k_l / m_l`, `c_l / m_l` (1/s^2, 1/s).
     pub(crate) kl: f64,
     pub(crate) cl: f64,
     /// `k_l`, `c_l`: the tie's pull on the body per unit length (`h = w (k_l x + c_l x')`).
     pub(crate) kl_force: f64,
     pub(crate) cl_force: f64,
-    /// The node weights `w_i` (m), padded.
+    /// The lip's node lengths (m, `ds` on every node), padded: the tie's pull on the body is
+    /// `h_i = ds (k_l x_i + c_l x_i')`.
     pub(crate) weight: NodeBuf,
 }
 
@@ -190,27 +193,25 @@ impl TwoLayer {
         let per_node =
             |f: &dyn Fn(usize) -> f64| NodeBuf::from_nodes(&(0..n).map(f).collect::<Vec<f64>>());
         let (kl, cl) = (lip.stiffness / lip.mass, lip.damping / lip.mass);
+        // Neighbours of node i on the free-ended lip.
+        let degree = |i: usize| -> f64 {
+            match n {
+                1 => 0.0,
+                _ if i == 0 || i == n - 1 => 1.0,
+                _ => 2.0,
+            }
+        };
         Ok(TwoLayer {
             kn: per_node(&|i| if n > 1 { model.kc * inv_mass[i] } else { 0.0 }),
             cn: per_node(&|i| if n > 1 { model.cc * inv_mass[i] } else { 0.0 }),
-            k0: kl
-                + if n > 1 {
-                    2.0 * model.kc / (lip.mass * ds)
-                } else {
-                    0.0
-                },
-            c0: cl
-                + if n > 1 {
-                    2.0 * model.cc / (lip.mass * ds)
-                } else {
-                    0.0
-                },
+            k0: per_node(&|i| kl + degree(i) * model.kc * inv_mass[i]),
+            c0: per_node(&|i| cl + degree(i) * model.cc * inv_mass[i]),
             r: NodeBuf::from_nodes(radius),
             n,
             inv_mass,
             kl,
             cl,
-            weight: NodeBuf::from_nodes(&model.weights),
+            weight: NodeBuf::from_nodes(&vec![model.lip_weight; n]),
             lip_mass: NodeBuf::from_nodes(&model.lip_mass),
             kl_force: lip.stiffness,
             cl_force: lip.damping,
@@ -402,8 +403,8 @@ pub(crate) unsafe fn lip_vector<V: Lanes, M: Mu, const E: bool>(
     let h = w.mul(V::splat(tl.cl_force).fma(v, V::splat(tl.kl_force).mul(x)));
     let u = V::splat(s.omega).fma(ld!(V, tl.r.all(), j), v.neg());
     let f = law.mu_v(u).mul(ld!(V, s.nm, j));
-    let d = V::splat(tl.c0).fma(v, ld!(V, tl.cn.all(), j).mul(nv).neg());
-    let k = V::splat(tl.k0).fma(x, ld!(V, tl.kn.all(), j).mul(nx).neg());
+    let d = ld!(V, tl.c0.all(), j).fma(v, ld!(V, tl.cn.all(), j).mul(nv).neg());
+    let k = ld!(V, tl.k0.all(), j).fma(x, ld!(V, tl.kn.all(), j).mul(nx).neg());
     let a = f.sub(k.add(d)).add(g);
     let zero = V::splat(0.0);
     let (pf, pd) = if E {
