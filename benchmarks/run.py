@@ -23,7 +23,7 @@ sys.path.insert(0, str(HERE))
 import wiperrs  # noqa: E402
 from _table import Row, render  # noqa: E402
 
-SECTIONS = ["contact", "dynamics", "wipe", "sweep", "optimise"]
+SECTIONS = ["contact", "dynamics", "two_layer", "wipe", "sweep", "optimise"]
 
 
 def main(argv: list[str] | None = None) -> int:
