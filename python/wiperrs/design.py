@@ -78,7 +78,7 @@ _PAPER_CHAIN_RUN = {
     "dt": 1.0e-4,
     "sample_rate": 2000.0,
 }
-#: The blade in motion's: the light lip tip needs 1e-5 s (see :mod:`wiperrs.reference`), and
+#: The blade in motion's: the light lip tip needs 5e-6 s (see :mod:`wiperrs.reference`), and
 #: its modes reach past 1 kHz.
 _REFERENCE_RUN = {
     **_PAPER_CHAIN_RUN,
@@ -326,7 +326,7 @@ class Design:
         :meth:`wiperrs.Blade.reference` on a screen of curvature
         :data:`wiperrs.cases.NOMINAL_CURVATURE` (0.1 1/m), 10 N at the centre (attachment
         0.5), :meth:`wiperrs.Stribeck.reference`, a step to the mean wiping speed of a 45
-        cycles/min wipe over 90 degrees (2.36 rad/s), 1 s simulated with RK4 steps of 1e-5 s
+        cycles/min wipe over 90 degrees (2.36 rad/s), 1 s simulated with RK4 steps of 5e-6 s
         (the light lip tip's limit), sampled at 5000 Hz. Every value and its source is in
         :mod:`wiperrs.reference`. The paper's single-layer chain is :meth:`paper_chain`.
 

@@ -214,9 +214,11 @@ ARM_DAMPING = 2.0 * ARM_DAMPING_RATIO * math.sqrt(
 #: sensitivity).
 BODY_MODE_CUTOFF = 5000.0
 #: RK4 step of the two-layer reference (s): the light lip tip's friction damping near sticking
-#: (the law's slope at zero slip times the line load over the tip's mass, 1.9e5 1/s) limits
-#: RK4 to 1.5e-5 s.
-TWO_LAYER_DT = 1.0e-5
+#: (the law's slope at zero slip times the node's force over the tip's mass: 1.9e5 1/s under
+#: the nominal pressure) limits RK4 to 1.4e-5 s there, and to 6e-6 s under the force peaks of
+#: the off-centre attachment cases; 5e-6 s runs every case of the study. Twice the load halves
+#: the limit (``stable_dt`` gives it).
+TWO_LAYER_DT = 5.0e-6
 #: Samples per second of the two-layer reference: the rail's bending and the tip's modes
 #: reach past 1 kHz.
 TWO_LAYER_SAMPLE_RATE = 5000.0
