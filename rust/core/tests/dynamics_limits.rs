@@ -286,6 +286,7 @@ fn a_raised_token_stops_the_wipe_integrator_and_keeps_the_state() {
             angles: vec![0.0, 1.6],
             forces: vec![15.0 / n as f64; 2 * n],
         },
+        body: None,
     };
     assert!(kc > 0.0);
     let w = WipeIntegrator::new(

@@ -51,6 +51,7 @@ fn problem(motion: WipeMotion) -> WipeProblem {
         radius: radius(),
         motion,
         forces: arc_forces(),
+        body: None,
     }
 }
 
@@ -145,6 +146,8 @@ fn chunks_and_resumes_are_bit_identical_to_one_long_run() {
                 step: saved.step,
                 x: saved.x,
                 v: saved.v,
+                q: saved.q,
+                p: saved.p,
             };
             let c = w.advance(&mut restored, size).unwrap();
             s = restored;

@@ -1,7 +1,9 @@
 //! Whole wipe cycles (physics notes §4): the wipe motion `theta(t)`, `omega(t)` with
 //! reversals at both ends of the arc, the contact forces over the arc `N_i(theta)` (static
 //! solutions at grid angles, linear in `theta` between them) and the RK4 integration of the
-//! lip chain through them, one chunk of time at a time from a given state.
+//! lip through them, one chunk of time at a time from a given state: the paper's chain on a
+//! fixed body, or with a [`Body`] the blade in motion (the lip tip on the body, the body in
+//! its kept modes, [`crate::dynamics::two_layer`]).
 //!
 //! The friction direction follows the wipe: the conveyor speed is `V_i = omega(t) r_i`, so it
 //! changes sign at each reversal, and the odd friction law flips with it.
@@ -9,20 +11,22 @@
 //! Chunks do not change the numerics. Step `k` always runs from `t_k = k dt` (`k` counted from
 //! the start of the run, not of the chunk) with `omega` and the forces evaluated at `t_k`,
 //! `t_k + dt/2` and `t_{k+1}`, exactly as one long run evaluates them, and it is the same
-//! fused RK4 step as [`crate::dynamics::integrate::simulate`]'s. So a run cut into chunks, or stopped and resumed
-//! from a saved [`WipeState`], is bit-identical to an uninterrupted one.
+//! fused RK4 step as [`crate::dynamics::integrate::simulate`]'s (the chain's, or the
+//! two-layer one with the forces scaled per node by the lip masses `m_l w_i`). So a run cut
+//! into chunks, or stopped and resumed from a saved [`WipeState`] (the body's modal
+//! coordinates included), is bit-identical to an uninterrupted one.
 use std::f64::consts::PI;
 
-use crate::cancel::{self, Cancel};
-use crate::dynamics::chain::{Chain, LipParams, NodeBuf, NodeConsts};
-use crate::dynamics::friction::{with_kernel, FrictionLaw, Mu};
-use crate::dynamics::integrate::rk4::{step, Buffers};
+use crate::cancel::Cancel;
+use crate::dynamics::body::Body;
+use crate::dynamics::chain::{Chain, LipParams};
+use crate::dynamics::friction::FrictionLaw;
 use crate::dynamics::integrate::schedule::check_times;
 use crate::dynamics::integrate::{
-    chain_on_radius, check_rk4_step, check_samples, non_finite_error, poll_block, record_nodes,
-    steps_per_sample,
+    chain_on_radius, check_rk4_step, check_samples, record_nodes, steps_per_sample,
 };
 use crate::dynamics::stability::{rk4_limit, StabilityLimit};
+use crate::dynamics::two_layer::TwoLayer;
 use crate::error::{check_finite_slice, check_positive, Error, Result};
 use crate::kernels::isa::Isa;
 
@@ -197,19 +201,36 @@ impl ArcForces {
         self.forces.iter().copied().fold(0.0, f64::max)
     }
 
-    /// Write `scale * N_i(theta)` into `out` (length n).
-    pub fn eval_into(&self, theta: f64, scale: f64, out: &mut [f64]) {
-        let n = out.len();
+    /// The largest force on each of `n` nodes over the arc's angles (N).
+    pub fn max_per_node(&self, n: usize) -> Vec<f64> {
+        let mut m = vec![0.0_f64; n];
+        for row in self.forces.chunks_exact(n.max(1)) {
+            for (m, &f) in m.iter_mut().zip(row) {
+                *m = m.max(f);
+            }
+        }
+        m
+    }
+
+    /// The grid interval of `theta` and the weight in it: `(k, w)` with
+    /// `N = N_k + w (N_{k+1} - N_k)`; `w = 0` at and beyond the ends.
+    fn locate(&self, theta: f64) -> (usize, f64) {
         let a = &self.angles;
         let last = a.len() - 1;
-        let (k, w) = if last == 0 || theta <= a[0] {
+        if last == 0 || theta <= a[0] {
             (0, 0.0)
         } else if theta >= a[last] {
             (last, 0.0)
         } else {
             let j = a.partition_point(|&s| s <= theta);
             (j - 1, (theta - a[j - 1]) / (a[j] - a[j - 1]))
-        };
+        }
+    }
+
+    /// Write `scale * N_i(theta)` into `out` (length n).
+    pub fn eval_into(&self, theta: f64, scale: f64, out: &mut [f64]) {
+        let n = out.len();
+        let (k, w) = self.locate(theta);
         let row0 = &self.forces[k * n..(k + 1) * n];
         if w == 0.0 {
             for (o, &f0) in out.iter_mut().zip(row0) {
@@ -219,6 +240,25 @@ impl ArcForces {
             let row1 = &self.forces[(k + 1) * n..(k + 2) * n];
             for ((o, &f0), &f1) in out.iter_mut().zip(row0).zip(row1) {
                 *o = scale * (f0 + w * (f1 - f0));
+            }
+        }
+    }
+
+    /// Write `scale[i] * N_i(theta)` into `out` (length n): the force per unit mass of nodes
+    /// of different masses (the two-layer lip's `m_l w_i`), by the very expressions of
+    /// [`crate::NormalForce`]'s per-node evaluation.
+    pub fn eval_per_node(&self, theta: f64, scale: &[f64], out: &mut [f64]) {
+        let n = out.len();
+        let (k, w) = self.locate(theta);
+        let row0 = &self.forces[k * n..(k + 1) * n];
+        if w == 0.0 {
+            for ((o, &f0), &s) in out.iter_mut().zip(row0).zip(scale) {
+                *o = s * f0;
+            }
+        } else {
+            let row1 = &self.forces[(k + 1) * n..(k + 2) * n];
+            for (((o, &f0), &f1), &s) in out.iter_mut().zip(row0).zip(row1).zip(scale) {
+                *o = s * (f0 + w * (f1 - f0));
             }
         }
     }
@@ -239,6 +279,9 @@ pub struct WipeProblem {
     pub motion: WipeMotion,
     /// The contact forces over the arc.
     pub forces: ArcForces,
+    /// The body that carries the lip (`None`: the paper's chain on a fixed body); with a
+    /// body, `lip` is the lip tip on its tie to the body.
+    pub body: Option<Body>,
 }
 
 /// How to step and sample it.
@@ -259,25 +302,33 @@ pub struct WipeOptions {
 pub struct WipeState {
     /// Steps taken since t = 0.
     pub step: u64,
-    /// Displacement per node (m).
+    /// Displacement per node (m); with a body, of the lip tip.
     pub x: Vec<f64>,
     /// Velocity per node (m/s).
     pub v: Vec<f64>,
+    /// The body's modal coordinates, one per kept mode (empty without a body): the exact
+    /// state, which node values (`Phi q`) would not restore bit for bit.
+    pub q: Vec<f64>,
+    /// The body's modal velocities, likewise.
+    pub p: Vec<f64>,
 }
 
 impl WipeState {
-    /// At rest at `t = 0`.
+    /// The chain of `n` nodes at rest at `t = 0` (no body; for a run with one,
+    /// [`WipeIntegrator::at_rest`]).
     pub fn at_rest(n: usize) -> WipeState {
         WipeState {
             step: 0,
             x: vec![0.0; n],
             v: vec![0.0; n],
+            q: Vec::new(),
+            p: Vec::new(),
         }
     }
 }
 
 /// The samples of one chunk (after its start; the start's own sample belongs to the chunk
-/// before): `x`, `v` row-major `[t.len(), record.len()]`.
+/// before): `x`, `v` (and with a body `body_x`, `body_v`) row-major `[t.len(), record.len()]`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct WipeChunk {
     /// Sample times (s).
@@ -290,6 +341,10 @@ pub struct WipeChunk {
     pub x: Vec<f64>,
     /// Velocities, same layout (m/s).
     pub v: Vec<f64>,
+    /// Body displacements at the recorded nodes, same layout (m; empty without a body).
+    pub body_x: Vec<f64>,
+    /// Body velocities, same layout (m/s; empty without a body).
+    pub body_v: Vec<f64>,
 }
 
 /// A validated wipe problem, ready to advance states chunk by chunk.
@@ -297,6 +352,8 @@ pub struct WipeChunk {
 pub struct WipeIntegrator {
     problem: WipeProblem,
     chain: Chain,
+    /// The two-layer kernel constants (runs with a body).
+    two_layer: Option<TwoLayer>,
     dt: f64,
     stride: u64,
     record: Vec<usize>,
@@ -305,7 +362,8 @@ pub struct WipeIntegrator {
 }
 
 impl WipeIntegrator {
-    /// Validate everything, including the RK4 stability estimate at the largest force.
+    /// Validate everything, including the RK4 stability estimate at the largest force (per
+    /// node, with a body: [`TwoLayer::rk4_limit`]).
     pub fn new(problem: WipeProblem, options: &WipeOptions) -> Result<WipeIntegrator> {
         let chain = chain_on_radius(&problem.lip, &problem.radius, problem.node_length)?;
         let n = problem.radius.len();
@@ -320,11 +378,24 @@ impl WipeIntegrator {
             });
         }
         let record = record_nodes(&options.record, n)?;
-        let limit = rk4_limit(&chain, &problem.friction, problem.forces.max());
+        let two_layer = match &problem.body {
+            Some(body) => Some(TwoLayer::new(
+                &problem.lip,
+                body,
+                &problem.radius,
+                problem.node_length,
+            )?),
+            None => None,
+        };
+        let limit = match &two_layer {
+            Some(tl) => tl.rk4_limit(&problem.friction, &problem.forces.max_per_node(n)),
+            None => rk4_limit(&chain, &problem.friction, problem.forces.max()),
+        };
         check_rk4_step(options.dt, &limit)?;
         Ok(WipeIntegrator {
             problem,
             chain,
+            two_layer,
             dt: options.dt,
             stride: stride as u64,
             record,
@@ -353,6 +424,26 @@ impl WipeIntegrator {
         self.limit
     }
 
+    /// The body modes the run keeps (0 without a body): the length of [`WipeState::q`].
+    pub fn body_modes(&self) -> usize {
+        self.two_layer.as_ref().map_or(0, TwoLayer::modes)
+    }
+
+    /// The two-layer model (runs with a body).
+    pub fn two_layer(&self) -> Option<&TwoLayer> {
+        self.two_layer.as_ref()
+    }
+
+    /// The lip (and the body, if any) at rest at `t = 0`.
+    pub fn at_rest(&self) -> WipeState {
+        let modes = self.body_modes();
+        WipeState {
+            q: vec![0.0; modes],
+            p: vec![0.0; modes],
+            ..WipeState::at_rest(self.problem.radius.len())
+        }
+    }
+
     /// Time of step `k` (s).
     pub fn time(&self, k: u64) -> f64 {
         k as f64 * self.dt
@@ -375,16 +466,7 @@ impl WipeIntegrator {
         samples: usize,
         cancel: Option<&Cancel>,
     ) -> Result<WipeChunk> {
-        let n = self.problem.radius.len();
-        check_finite_slice("x", &state.x, n)?;
-        check_finite_slice("v", &state.v, n)?;
-        if state.step.checked_rem(self.stride) != Some(0) {
-            return Err(Error::InvalidParameter {
-                name: "step",
-                value: state.step as f64,
-                allowed: "a multiple of the steps per sample (a state saved between chunks)",
-            });
-        }
+        self.check_state(state)?;
         let steps = (samples as u64).checked_mul(self.stride);
         let end = steps.and_then(|s| s.checked_add(state.step));
         match end {
@@ -397,98 +479,48 @@ impl WipeIntegrator {
                 })
             }
         }
-        check_samples("wipe chunk samples", samples, self.record.len(), 2, 3)?;
-        with_kernel!(self.problem.friction, k => self.advance_law(k, state, samples, cancel))
+        let arrays = if self.two_layer.is_some() { 4 } else { 2 };
+        check_samples("wipe chunk samples", samples, self.record.len(), arrays, 3)?;
+        self.advance_checked(state, samples, cancel)
     }
 
-    fn advance_law<M: Mu>(
-        &self,
-        law: &M,
-        state: &mut WipeState,
-        samples: usize,
-        cancel: Option<&Cancel>,
-    ) -> Result<WipeChunk> {
-        let prob = &self.problem;
-        let n = prob.radius.len();
-        let nc = NodeConsts::new(&self.chain, &prob.radius);
-        let inv_m = 1.0 / self.chain.m;
-        let h = self.dt;
-        let cols = self.record.len();
-        let mut out = WipeChunk {
-            t: Vec::with_capacity(samples),
-            theta: Vec::with_capacity(samples),
-            omega: Vec::with_capacity(samples),
-            x: Vec::with_capacity(samples * cols),
-            v: Vec::with_capacity(samples * cols),
-        };
-        let mut b = Buffers::new(n);
-        let (mut nm0, mut nmh, mut nm1) = (NodeBuf::zeros(n), NodeBuf::zeros(n), NodeBuf::zeros(n));
-        let k0 = state.step;
-        let (theta0, mut om0) = prob.motion.at(k0 as f64 * h);
-        prob.forces.eval_into(theta0, inv_m, nm0.nodes_mut(n));
-        let mut x = NodeBuf::from_nodes(&state.x);
-        let mut v = NodeBuf::from_nodes(&state.v);
-        let total = samples as u64 * self.stride;
-        let block = poll_block(n);
-        let mut until_poll = 0usize;
-        for j in 0..samples as u64 {
-            for s in 0..self.stride {
-                if until_poll == 0 {
-                    let done = j * self.stride + s;
-                    cancel::poll(cancel, "wipe advance (steps)", done, total)?;
-                    until_poll = block;
-                }
-                until_poll -= 1;
-                let k = k0 + j * self.stride + s;
-                let t = k as f64 * h;
-                let th = t + 0.5 * h;
-                let t1 = (k + 1) as f64 * h;
-                let (theta_h, omh) = prob.motion.at(th);
-                let (theta_1, om1) = prob.motion.at(t1);
-                prob.forces.eval_into(theta_h, inv_m, nmh.nodes_mut(n));
-                prob.forces.eval_into(theta_1, inv_m, nm1.nodes_mut(n));
-                let finite = step::<M, false>(
-                    self.isa,
-                    law,
-                    &nc,
-                    h,
-                    [om0, omh, om1],
-                    [nm0.all(), nmh.all(), nm1.all()],
-                    x.all_mut(),
-                    v.all_mut(),
-                    &mut b,
-                );
-                if !finite {
-                    return Err(non_finite_error(t1, x.nodes(n), v.nodes(n)));
-                }
-                std::mem::swap(&mut nm0, &mut nm1);
-                om0 = om1;
+    /// Check a state against the problem: finite values of the right lengths (the body's
+    /// modal coordinates one per kept mode), on the sample grid.
+    pub fn check_state(&self, state: &WipeState) -> Result<()> {
+        let n = self.problem.radius.len();
+        check_finite_slice("x", &state.x, n)?;
+        check_finite_slice("v", &state.v, n)?;
+        let modes = self.body_modes();
+        for (name, modal) in [("q", &state.q), ("p", &state.p)] {
+            if modal.len() != modes {
+                return Err(Error::LengthMismatch {
+                    name,
+                    got: modal.len(),
+                    expected: modes,
+                });
             }
-            let k = k0 + (j + 1) * self.stride;
-            let t = k as f64 * h;
-            let (theta, omega) = prob.motion.at(t);
-            out.t.push(t);
-            out.theta.push(theta);
-            out.omega.push(omega);
-            let (xn, vn) = (x.nodes(n), v.nodes(n));
-            for &i in &self.record {
-                out.x.push(xn[i]);
-                out.v.push(vn[i]);
-            }
+            check_finite_slice(name, modal, modes)?;
         }
-        state.x.copy_from_slice(x.nodes(n));
-        state.v.copy_from_slice(v.nodes(n));
-        state.step = k0 + samples as u64 * self.stride;
-        Ok(out)
+        if state.step.checked_rem(self.stride) != Some(0) {
+            return Err(Error::InvalidParameter {
+                name: "step",
+                value: state.step as f64,
+                allowed: "a multiple of the steps per sample (a state saved between chunks)",
+            });
+        }
+        Ok(())
     }
 }
 
+mod advance;
 pub mod stepper;
 pub mod strokes;
+pub mod travel;
 pub mod welch;
 
 pub use stepper::{WipeReducer, WipeStepper};
 pub use strokes::{FinishedStrokes, StrokeAccumulator, StrokeClock};
+pub use travel::TravelAccumulator;
 pub use welch::WelchAccumulator;
 
 #[cfg(test)]

@@ -31,12 +31,19 @@ impl WipeStepper {
     /// A stepper at `state` (`WipeState::at_rest` for a new run, a checkpoint's to resume).
     pub fn new(integrator: WipeIntegrator, state: WipeState) -> Result<WipeStepper> {
         let n = integrator.problem.radius.len();
-        for (name, v) in [("x", &state.x), ("v", &state.v)] {
-            if v.len() != n {
+        let modes = integrator.body_modes();
+        let lengths = [
+            ("x", &state.x, n),
+            ("v", &state.v, n),
+            ("q", &state.q, modes),
+            ("p", &state.p, modes),
+        ];
+        for (name, v, expected) in lengths {
+            if v.len() != expected {
                 return Err(Error::LengthMismatch {
                     name,
                     got: v.len(),
-                    expected: n,
+                    expected,
                 });
             }
         }
@@ -69,8 +76,13 @@ impl WipeStepper {
     pub fn check_chunk(&self, samples: usize) -> Result<()> {
         let rows = self.rows_for(samples);
         let cols = self.integrator.record().len();
-        // t, theta, omega, and x, v of every recorded node.
-        let per_row = cols.saturating_mul(2).saturating_add(3);
+        // t, theta, omega, and x, v (and the body's, with one) of every recorded node.
+        let per_node = if self.integrator.two_layer().is_some() {
+            4
+        } else {
+            2
+        };
+        let per_row = cols.saturating_mul(per_node).saturating_add(3);
         alloc::check(
             "the wipe chunk's samples",
             rows,
@@ -86,12 +98,19 @@ impl WipeStepper {
         self.check_chunk(samples)?;
         let rows = self.rows_for(samples);
         let cols = self.integrator.record().len();
+        let body_cols = if self.integrator.two_layer().is_some() {
+            cols
+        } else {
+            0
+        };
         let mut out = WipeChunk {
             t: reserve(rows)?,
             theta: reserve(rows)?,
             omega: reserve(rows)?,
             x: reserve(rows * cols)?,
             v: reserve(rows * cols)?,
+            body_x: reserve(rows * body_cols)?,
+            body_v: reserve(rows * body_cols)?,
         };
         let mut state = self.state.clone();
         if state.step == 0 {
@@ -102,9 +121,13 @@ impl WipeStepper {
                 out.x.push(state.x[i]);
                 out.v.push(state.v[i]);
             }
+            self.integrator.push_body(&state, &mut out);
         }
-        let n = self.integrator.problem.radius.len() as u64;
-        let per_sample = self.integrator.steps_per_sample().saturating_mul(n.max(1));
+        let cost = self.integrator.node_cost() as u64;
+        let per_sample = self
+            .integrator
+            .steps_per_sample()
+            .saturating_mul(cost.max(1));
         let block = (BLOCK_NODE_STEPS / per_sample.max(1)).max(1) as usize;
         let mut done = 0;
         while done < samples {
@@ -121,6 +144,8 @@ impl WipeStepper {
             out.omega.extend_from_slice(&part.omega);
             out.x.extend_from_slice(&part.x);
             out.v.extend_from_slice(&part.v);
+            out.body_x.extend_from_slice(&part.body_x);
+            out.body_v.extend_from_slice(&part.body_v);
             done += m;
         }
         self.state = state;

@@ -25,6 +25,7 @@ fn integrator(n: usize) -> WipeIntegrator {
             angles: vec![0.2, 1.7],
             forces: (0..2 * n).map(|i| 0.02 + 0.001 * (i % 7) as f64).collect(),
         },
+        body: None,
     };
     let opts = WipeOptions {
         dt: 1e-4,

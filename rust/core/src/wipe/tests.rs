@@ -119,6 +119,7 @@ fn step_off_the_sample_grid_is_refused() {
             angles: vec![0.0],
             forces: vec![0.1; n],
         },
+        body: None,
     };
     let opts = WipeOptions {
         dt: 1e-4,

@@ -21,7 +21,7 @@
 mod dopri5;
 mod pages;
 pub(crate) mod rk4;
-mod rk4_two_layer;
+pub(crate) mod rk4_two_layer;
 pub mod schedule;
 
 use crate::cancel::Cancel;

@@ -463,6 +463,17 @@ impl State {
 }
 
 impl State {
+    /// The lip at `(x, v)` and the body at the modal coordinates `(q, p)`, exactly (a state
+    /// saved between the chunks of a wipe run).
+    pub(crate) fn from_modal(x: &[f64], v: &[f64], q: &[f64], p: &[f64]) -> State {
+        State {
+            x: NodeBuf::from_nodes(x),
+            v: NodeBuf::from_nodes(v),
+            q: q.to_vec(),
+            p: p.to_vec(),
+        }
+    }
+
     /// The error of a state that is not finite: the lip's lowest bad node, else the body's
     /// lowest bad mode.
     pub(crate) fn non_finite_error(&self, t: f64, n: usize) -> crate::error::Error {
