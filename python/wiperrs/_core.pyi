@@ -266,8 +266,22 @@ class WipeChunk:
     def v(self) -> NDArray[np.float64]:
         """Velocity of the recorded nodes (m/s), shape (rows, recorded)."""
     @property
+    def body_x(self) -> NDArray[np.float64] | None:
+        """With a body: its displacement at the recorded nodes (m), shape (rows, recorded);
+        None without one."""
+    @property
+    def body_v(self) -> NDArray[np.float64] | None:
+        """With a body: its velocity at the recorded nodes (m/s), likewise."""
+    @property
     def step(self) -> int:
         """Steps taken since t = 0 at the chunk's end."""
+    @property
+    def q_end(self) -> NDArray[np.float64] | None:
+        """With a body: its exact modal coordinates at the chunk's end (one per kept mode);
+        None without one."""
+    @property
+    def p_end(self) -> NDArray[np.float64] | None:
+        """With a body: its exact modal velocities at the chunk's end."""
     @property
     def x_end(self) -> NDArray[np.float64]:
         """The exact displacement of every node at the chunk's end (m), shape (nodes,)."""
@@ -299,7 +313,13 @@ class WipeStepper:
         step: int = 0,
         x: NDArray[np.float64] | None = None,
         v: NDArray[np.float64] | None = None,
-    ) -> WipeStepper: ...
+        body: BodySpec | None = None,
+        support: tuple[float, float] | None = None,
+        q: NDArray[np.float64] | None = None,
+        p: NDArray[np.float64] | None = None,
+    ) -> WipeStepper:
+        """With ``body`` (and its ``support``, m from the heel) the lip is the tip on the
+        moving body; ``q``, ``p`` restore the body's saved modal state (None: at rest)."""
     def advance(self, samples: int) -> WipeChunk:
         """Advance by ``samples`` output samples (GIL released; Ctrl-C raises
         KeyboardInterrupt mid-chunk and leaves the stepper at the last completed chunk; a
@@ -316,6 +336,9 @@ class WipeStepper:
     @property
     def columns(self) -> int:
         """Recorded nodes."""
+    @property
+    def body_modes(self) -> int:
+        """Body modes the run keeps (0 without a body)."""
     @property
     def isa(self) -> str:
         """The instruction set the kernels run on."""
@@ -394,6 +417,7 @@ def run_designs(
     keep_trajectory: bool = False,
     n_threads: int | None = None,
     ei_profiles: NDArray[np.float64] | None = None,
+    bodies: NDArray[np.float64] | None = None,
 ) -> list[
     tuple[
         tuple[str, str] | None,

@@ -181,7 +181,23 @@ def _columns(designs: Sequence[Design]) -> dict[str, Any]:
         "t_ends": col(lambda d: d.t_end),
         "dts": col(lambda d: d.dt),
         "sample_rates": col(lambda d: d.sample_rate),
+        "bodies": _bodies(designs),
     }
+
+
+def _bodies(designs: Sequence[Design]) -> np.ndarray | None:
+    """The designs' bodies as the core's rows (m × 9: the body's values, its mode cutoff and
+    the support from the blade and the attachment; NaN: the paper's chain); None when no
+    design has a body."""
+    if all(d.body is None for d in designs):
+        return None
+    rows = np.full((len(designs), 9), np.nan)
+    for k, d in enumerate(designs):
+        b = d.body
+        if b is not None:
+            rows[k] = [b.mass, b.bending_stiffness, b.damping, b.support_stiffness,
+                       b.support_damping, b.arm_mass, b.mode_cutoff, *d.support()]
+    return rows
 
 
 def _failed(exc: BaseException) -> str:
@@ -194,6 +210,8 @@ def _build(base: Design, override: Mapping[str, Any]) -> Design:
     fit in memory): each refusal is that design's own InputError."""
     design = base.with_overrides(override)
     check_resolution(design.blade)
+    if design.body is not None:
+        design.support()  # the arm holds a body over the blade's connector: named if none
     check_run_size(design.t_end, design.dt, design.sample_rate, len(_record(design)))
     return design
 
@@ -289,7 +307,9 @@ def _cost(base: Design, override: Mapping[str, Any]) -> float:
     nodes = _override_value(override, ("blade.n_nodes",), base.blade.n_nodes)
     steps = (_override_value(override, ("t_end", "run.t_end"), base.t_end)
              / _override_value(override, ("dt", "run.dt"), base.dt))
-    return min(nodes * steps * NODE_STEP_SECONDS, 1e9)
+    # A two-layer node-step (the lip and the body's kept modes) costs about 3 chain ones.
+    per_step = NODE_STEP_SECONDS * (1.0 if base.body is None else 3.0)
+    return min(nodes * steps * per_step, 1e9)
 
 
 def _batch_end(costs: Sequence[float], start: int, budget: float, most: int) -> int:
@@ -453,8 +473,10 @@ def sweep(
         The design every row starts from.
     grid
         Dotted parameter name (``"load"``, ``"attachment"``, ``"screen.curvature"``,
-        ``"blade.ei"``, ``"omega"``, ...; see :meth:`Design.parameter_names`) to values: the
-        full factorial is run.
+        ``"blade.ei"``, ``"omega"``, and with a body ``"body.support_stiffness"``, ...; see
+        :meth:`Design.parameter_names`) to values: the full factorial is run. A base with a
+        :class:`wiperrs.Body` runs the blade in motion (the metrics are then of the lip
+        tip's displacement; the arm holds the body over the connector at the attachment).
     designs
         Instead of ``grid``: an explicit list of ``{name: value}`` overrides.
     metrics
@@ -508,7 +530,6 @@ def sweep(
 
     if not isinstance(base, Design):
         raise InputError(f"base must be a wiperrs.Design, got {type(base).__name__}")
-    checks.chain_only(base, "sweep")
     wanted = _metric_names(metrics)
     threads = checks.n_threads(n_threads)
     show = checks.flag("progress", progress)

@@ -114,3 +114,37 @@ def test_metric_columns_carry_units_and_old_names_still_work_for_one_release(
         df = sweep(base, grid={"load": [15.0]}, metrics=("heel_p2p", "tip_force"),
                    progress=False)
     assert list(df.columns) == ["load", "heel_p2p_m", "tip_force_N", "error"]
+
+
+@pytest.fixture(scope="module")
+def body_base() -> Design:
+    # The blade in motion, small and short (the light lip tip needs steps of 1e-5 s).
+    return Design.reference().with_overrides({"blade.n_nodes": 21, "t_end": 0.03,
+                                              "sample_rate": 2000.0})
+
+
+def test_a_body_sweep_runs_the_blade_in_motion_bit_identically(body_base: Design) -> None:
+    grid = {"body.support_stiffness": [2000.0, 8000.0], "load": [8.0, 10.0]}
+    frames = [sweep(body_base, grid=grid, n_threads=k, progress=False) for k in (1, 3)]
+    pd.testing.assert_frame_equal(frames[0], frames[1], check_exact=True)
+    df = frames[0]
+    assert df["error"].isna().all()
+    # Each row is that design run alone: the lip tip's displacement on the moving body.
+    for row in df.itertuples():
+        design = body_base.with_overrides({"body.support_stiffness": row[1], "load": row[2]})
+        alone = run(design)
+        assert alone.simulation.body_x is not None
+        x = alone.simulation.x[:, 0]
+        half = alone.simulation.t >= alone.simulation.t[-1] / 2
+        assert row.heel_p2p_m == x[half].max() - x[half].min()
+    # The arm's stiffness changes the motion (the body is not fixed).
+    assert df["heel_p2p_m"].iloc[0] != df["heel_p2p_m"].iloc[2]
+    # Without a body the same design is the chain's: other numbers.
+    chain = sweep(body_base.replace("body", None), grid={"load": [10.0]}, progress=False)
+    assert chain["heel_p2p_m"].iloc[0] != df["heel_p2p_m"].iloc[0]
+
+
+def test_a_bad_body_design_fails_alone(body_base: Design) -> None:
+    df = sweep(body_base, designs=[{"blade.connector_length": 0.0}, {}], progress=False)
+    assert "connector_length = 0" in df["error"].iloc[0]
+    assert df["error"].iloc[1] is None and np.isfinite(df["heel_p2p_m"].iloc[1])

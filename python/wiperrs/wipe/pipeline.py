@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from .store import COLUMN_BLOCK, State, StoreWriter
+from .store import COLUMN_BLOCK, State, StoreWriter, sample_names
 
 if TYPE_CHECKING:
     from .._core import FinishedStrokes, WipeChunk, WipeReducer
@@ -34,28 +34,30 @@ class StoreSink:
     strokes, and the checkpoint (exact state and reducer state)."""
 
     def __init__(self, writer: StoreWriter, *, keep_samples: bool, velocity: bool,
-                 store_dtype: str) -> None:
+                 store_dtype: str, body: bool = False) -> None:
         self.writer = writer
         self.keep_samples = keep_samples
         self.velocity = velocity
         self.dtype = np.dtype(store_dtype)
+        self.names = sample_names(keep_samples, velocity, body)
 
     def append(self, chunk: WipeChunk, strokes: FinishedStrokes, state: State,
                chunks_left: int) -> None:
         """Append the chunk to the store and commit its checkpoint."""
         arrays: dict[str, NDArray[Any]] = {"t": chunk.t, "theta": chunk.theta,
                                            "omega": chunk.omega}
-        if self.keep_samples:
-            for name in ("x", "v") if self.velocity else ("x",):
-                data = getattr(chunk, name).astype(self.dtype, copy=False)
-                for b0 in range(0, data.shape[1], COLUMN_BLOCK):
-                    arrays[f"{name}.{b0}"] = data[:, b0:b0 + COLUMN_BLOCK]
+        for name in self.names:
+            data = getattr(chunk, name).astype(self.dtype, copy=False)
+            for b0 in range(0, data.shape[1], COLUMN_BLOCK):
+                arrays[f"{name}.{b0}"] = data[:, b0:b0 + COLUMN_BLOCK]
         if len(strokes):
             arrays["strokes.samples"] = strokes.samples
             arrays["strokes.mean"] = strokes.mean
             arrays["strokes.rms"] = strokes.rms
             arrays["strokes.p2p"] = strokes.p2p
         full = {"x_end": chunk.x_end, "v_end": chunk.v_end, **state}
+        if chunk.q_end is not None and chunk.p_end is not None:
+            full["q_end"], full["p_end"] = chunk.q_end, chunk.p_end
         self.writer.append(arrays, chunk.rows, len(strokes), chunk.step, full, chunks_left)
 
 
@@ -63,7 +65,7 @@ class MemorySink:
     """Chunks into arrays allocated once for the whole run (no copy at the end)."""
 
     def __init__(self, rows: int, cols: int, *, keep_samples: bool, velocity: bool,
-                 store_dtype: str) -> None:
+                 store_dtype: str, body: bool = False) -> None:
         self.rows = 0
         self.t = np.empty(rows)
         self.theta = np.empty(rows)
@@ -71,6 +73,9 @@ class MemorySink:
         dtype = np.dtype(store_dtype)
         self.x = np.empty((rows, cols), dtype=dtype) if keep_samples else None
         self.v = np.empty((rows, cols), dtype=dtype) if keep_samples and velocity else None
+        body_kept = keep_samples and body
+        self.body_x = np.empty((rows, cols), dtype=dtype) if body_kept else None
+        self.body_v = np.empty((rows, cols), dtype=dtype) if body_kept and velocity else None
         self.strokes: list[FinishedStrokes] = []
 
     def append(self, chunk: WipeChunk, strokes: FinishedStrokes, state: State,
@@ -84,6 +89,10 @@ class MemorySink:
             self.x[a:b] = chunk.x
         if self.v is not None:
             self.v[a:b] = chunk.v
+        if self.body_x is not None:
+            self.body_x[a:b] = chunk.body_x
+        if self.body_v is not None:
+            self.body_v[a:b] = chunk.body_v
         if len(strokes):
             self.strokes.append(strokes)
         self.rows = b
@@ -109,9 +118,10 @@ def available_memory() -> int | None:
 
 
 def check_memory(rows: int, cols: int, *, keep_samples: bool, velocity: bool,
-                 itemsize: int) -> None:
+                 itemsize: int, body: bool = False) -> None:
     """Refuse, before running, a run without a store whose samples cannot fit in memory."""
-    per_row = 3 * 8 + (cols * itemsize * (2 if velocity else 1) if keep_samples else 0)
+    arrays = len(sample_names(keep_samples, velocity, body))
+    per_row = 3 * 8 + cols * itemsize * arrays
     need = rows * per_row
     free = available_memory()
     if free is not None and need > 0.8 * free:

@@ -187,6 +187,10 @@ class WipeRun:
         ``(samples, nodes)``; ``None`` when not kept (``keep_samples=False``,
         ``velocity=False``). With a store they are :class:`StoredArray` objects, read on
         indexing (``run.x[1000:2000, 0]``) or with ``np.asarray(run.x)``.
+    body_x, body_v
+        With a :class:`wiperrs.Body`: the body's displacement and velocity at the recorded
+        nodes (m, m/s), the shape of ``x`` and ``v`` and kept with them (``x - body_x`` is
+        the lip tip's travel on the body); ``None`` without a body.
     record, s
         Recorded node indices and their positions from the heel (m).
     strokes
@@ -228,6 +232,8 @@ class WipeRun:
     sample_rate: float
     config: dict[str, Any]
     steps_per_sample: int = 1
+    body_x: Samples | None = None
+    body_v: Samples | None = None
 
     @classmethod
     def open(cls, store: str | os.PathLike[str]) -> WipeRun:
@@ -274,6 +280,8 @@ class WipeRun:
             sample_rate=cfg["sample_rate"],
             config=cfg,
             steps_per_sample=int(info.meta["steps_per_sample"]),
+            body_x=StoredArray(info, "body_x") if "body_x" in layout else None,
+            body_v=StoredArray(info, "body_v") if "body_v" in layout else None,
         )
 
     @property

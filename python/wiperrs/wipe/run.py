@@ -35,7 +35,6 @@ from numpy.typing import NDArray
 
 from .. import _core
 from .._common.checks import (
-    chain_only,
     finite,
     integer_at_least,
     node_indices,
@@ -47,6 +46,7 @@ from .._common.types import FloatArray
 from ..cases import NOMINAL_ATTACHMENT, NOMINAL_LOAD
 from ..contact.blade import Blade
 from ..contact.surface import Surface, _as_point
+from ..dynamics.body import Body, support_extent
 from ..dynamics.friction import Stribeck, check_law
 from ..dynamics.lip import Lip
 from ..errors import InputError
@@ -87,6 +87,11 @@ DEFAULT_SPECTRUM_NPERSEG = 1024
 DEFAULT_CODEC = "blosc-lz4"
 #: Defaults of the pieces a design would supply.
 DEFAULT_DT = 1e-4
+#: The default step with a body. The light lip tip (2.6e-3 kg/m) is stiff to step through a
+#: reversal, where the wiping speed crosses zero on the friction law's steepest slope: the
+#: reference Stribeck law at 15 N gives a rate ``mu' N / m`` of 5e5 1/s, an RK4 limit of
+#: 5.4e-6 s (a speed step away from zero speed runs at 1e-5 s).
+DEFAULT_DT_BODY = 5e-6
 DEFAULT_SAMPLE_RATE = 1000.0
 _STORE_DTYPES = ("float64", "float32")
 
@@ -103,16 +108,30 @@ class _Inputs:
     attachment: float
     dt: float
     sample_rate: float
+    body: Body | None = None
+
+    @property
+    def support(self) -> tuple[float, float] | None:
+        """Where the arm holds the body (m from the heel; None without a body)."""
+        return None if self.body is None else support_extent(self.blade, self.attachment)
 
 
 def _resolve(design: Any, pieces: dict[str, Any]) -> _Inputs:
-    """The run's pieces: a keyword wins over the design, the design over the default."""
+    """The run's pieces: a keyword wins over the design, the design over the default. The
+    body comes first: the lip and dt default to the lip tip's with one, the chain's without."""
+    body = pieces.get("body")
+    if body is None and design is not None:
+        body = getattr(design, "body", None)
+    if body is not None and not isinstance(body, Body):
+        raise InputError(f"body must be a wiperrs.Body or None, got {type(body).__name__}")
     defaults: dict[str, Any] = {
-        "blade": Blade.reference, "lip": Lip.paper_chain, "friction": Stribeck.reference,
+        "blade": Blade.reference,
+        "lip": Lip.paper_chain if body is None else Lip.reference,
+        "friction": Stribeck.reference,
         "load": lambda: NOMINAL_LOAD, "attachment": lambda: NOMINAL_ATTACHMENT,
-        "dt": lambda: DEFAULT_DT, "sample_rate": lambda: DEFAULT_SAMPLE_RATE,
+        "dt": lambda: DEFAULT_DT if body is None else DEFAULT_DT_BODY,
+        "sample_rate": lambda: DEFAULT_SAMPLE_RATE,
     }
-    chain_only(design, "simulate_wipe")
     got: dict[str, Any] = {}
     for name, default in defaults.items():
         value = pieces.get(name)
@@ -129,11 +148,14 @@ def _resolve(design: Any, pieces: dict[str, Any]) -> _Inputs:
     if not isinstance(got["lip"], Lip):
         raise InputError(f"lip must be a wiperrs.Lip, got {type(got['lip']).__name__}")
     check_law(got["friction"])
-    return _Inputs(
+    inp = _Inputs(
         blade=got["blade"], lip=got["lip"], friction=got["friction"],
         load=positive("load", got["load"]), attachment=finite("attachment", got["attachment"]),
         dt=positive("dt", got["dt"]), sample_rate=positive("sample_rate", got["sample_rate"]),
+        body=body,
     )
+    _ = inp.support  # a body needs a connector on the blade: checked here, named
+    return inp
 
 
 def _config(inp: _Inputs, surface: Surface, pattern: WipePattern, *, spindle: tuple[float, float],
@@ -145,7 +167,11 @@ def _config(inp: _Inputs, surface: Surface, pattern: WipePattern, *, spindle: tu
     blade = {k: v for k, v in asdict(b).items() if k != "precurvature"}
     blade["precurvature"] = np.asarray(b.precurvature_array()).tolist()
     law = inp.friction
+    # Only a run with a body has the key, so a chain run's config (and store) is as before.
+    with_body = {} if inp.body is None else {"body": asdict(inp.body),
+                                             "support": list(inp.support or ())}
     return {
+        **with_body,
         "blade": blade,
         "lip": asdict(inp.lip),
         "friction": {"kind": law._kind, "params": law._params().tolist()},
@@ -193,6 +219,7 @@ def simulate_wipe(
     offset: float = 0.0,
     blade: Blade | None = None,
     lip: Lip | None = None,
+    body: Body | None = None,
     friction: Any = None,
     load: float | None = None,
     attachment: float | None = None,
@@ -206,11 +233,12 @@ def simulate_wipe(
     Parameters
     ----------
     design
-        A :class:`wiperrs.Design` (its blade, lip, friction, load, attachment, dt and
+        A :class:`wiperrs.Design` (its blade, lip, body, friction, load, attachment, dt and
         sample_rate are used), or None. Any of those given as keywords here win over the
         design; missing ones default to the reference pieces (``Blade.reference()``,
-        ``Lip.paper_chain()``, ``Stribeck.reference()``, 15 N, 0.5, ``dt = 1e-4`` s,
-        1000 samples/s).
+        ``Lip.paper_chain()``, no body, ``Stribeck.reference()``, 15 N, 0.5, ``dt = 1e-4``
+        s, 1000 samples/s; with a body ``Lip.reference()`` and ``dt = 5e-6`` s: the light lip
+        tip through the reversals needs it).
     surface
         The screen surface.
     pattern
@@ -251,8 +279,12 @@ def simulate_wipe(
         Wipe angles of the contact table over the arc (:func:`wiperrs.contact_through_arc`).
     spindle, offset
         Where the blade line runs over the surface (:meth:`wiperrs.Surface.profile`).
-    blade, lip, friction, load, attachment, dt, sample_rate
-        The design's pieces, overriding it.
+    blade, lip, body, friction, load, attachment, dt, sample_rate
+        The design's pieces, overriding it. With a :class:`wiperrs.Body` the blade is in
+        motion: the lip is the tip on the body, the arm holds the body over the blade's
+        connector at the attachment, and the run keeps ``body_x`` (``body_v`` with
+        ``velocity``) beside ``x``; its store holds the body's exact modal state, so a resume
+        stays bit-identical. ``body=None`` takes the design's (None: the paper's chain).
     compression
         Lossless compression of the stored samples: True (the default, ``"blosc-lz4"``:
         byte shuffle + LZ4, written on the writer thread while the next chunk integrates),
@@ -289,7 +321,7 @@ def simulate_wipe(
     try:
         stepper = _stepper(plan, start)  # checks the chunk's size before any store is made
         reducer = _reducer(plan, start)
-        start = start if plan.resume else _create(plan, start)
+        start = start if plan.resume else _create(plan, start, stepper.body_modes)
         sink = _sink(plan, start)
     except BaseException:
         if start.writer is not None:
@@ -342,7 +374,7 @@ class _Plan:
         return self.inp.sample_rate
 
 
-_PIECES = ("blade", "lip", "friction", "load", "attachment", "dt", "sample_rate")
+_PIECES = ("blade", "lip", "body", "friction", "load", "attachment", "dt", "sample_rate")
 
 
 def _prepare(design: Any, surface: Any, pattern: Any, duration: float,
@@ -427,6 +459,8 @@ class _Start:
     reduce: State
     angles: FloatArray
     forces: FloatArray
+    q: FloatArray | None = None  # the body's exact modal state (None: at rest, or no body)
+    p: FloatArray | None = None
 
 
 def _resume(plan: _Plan) -> _Start:
@@ -435,7 +469,8 @@ def _resume(plan: _Plan) -> _Start:
     writer, ck = StoreWriter.reopen(plan.path, config=plan.config, duration=plan.duration,
                                     total=plan.total, codec=plan.codec)
     return _Start(writer, max(ck.samples - 1, 0), ck.step, ck.x, ck.v,
-                  ck.reduce if ck.samples else {}, ck.contact_theta, ck.contact_force)
+                  ck.reduce if ck.samples else {}, ck.contact_theta, ck.contact_force,
+                  ck.q, ck.p)
 
 
 def _fresh(plan: _Plan) -> _Start:
@@ -447,19 +482,23 @@ def _fresh(plan: _Plan) -> _Start:
                   np.ascontiguousarray(arc.force))
 
 
-def _create(plan: _Plan, start: _Start) -> _Start:
-    """Create the store (if any); without one, check the whole run fits in memory."""
+def _create(plan: _Plan, start: _Start, modes: int) -> _Start:
+    """Create the store (if any); without one, check the whole run fits in memory. ``modes``:
+    the body modes the run keeps (they size the checkpoint)."""
+    body = plan.inp.body is not None
     if plan.path is None:
         check_memory(plan.total + 1, plan.columns, keep_samples=plan.keep_samples,
-                     velocity=plan.velocity, itemsize=np.dtype(plan.store_dtype).itemsize)
+                     velocity=plan.velocity, itemsize=np.dtype(plan.store_dtype).itemsize,
+                     body=body)
         return start
     arrays = {"record": np.asarray(plan.record_idx, dtype=np.int64), "s": plan.s,
               "contact_theta": start.angles, "contact_force": start.forces}
     writer = StoreWriter.create(
         plan.path, config=plan.config, duration=plan.duration, arrays=arrays,
-        largest_state=_largest_state(plan), columns=plan.columns,
+        largest_state=_largest_state(plan, modes), columns=plan.columns,
         steps_per_sample=_stride(plan), store_dtype=plan.store_dtype, codec=plan.codec,
-        keep_samples=plan.keep_samples, velocity=plan.velocity, strokes=plan.stroke_stats)
+        keep_samples=plan.keep_samples, velocity=plan.velocity, strokes=plan.stroke_stats,
+        body=body)
     return replace(start, writer=writer)
 
 
@@ -467,10 +506,12 @@ def _stride(plan: _Plan) -> int:
     return round(1.0 / (plan.inp.dt * plan.fs))
 
 
-def _largest_state(plan: _Plan) -> State:
+def _largest_state(plan: _Plan, modes: int) -> State:
     """Arrays of the largest checkpoint this run can write (it sizes the slots)."""
     n, cols, nper = plan.inp.blade.n_nodes, plan.columns, plan.nperseg
     out: State = {"x_end": np.zeros(n), "v_end": np.zeros(n)}
+    if plan.inp.body is not None:
+        out["q_end"], out["p_end"] = np.zeros(modes), np.zeros(modes)
     if plan.stroke_stats:
         out["strokes.counters"] = np.zeros(2)
         for k in ("shift", "s1", "s2", "lo", "hi"):
@@ -490,15 +531,19 @@ def _stepper(plan: _Plan, start: _Start) -> _core.WipeStepper:
     inp, b = plan.inp, plan.inp.blade
     lip = inp.lip
     law = inp.friction
+
+    def exact(a: FloatArray | None) -> FloatArray | None:
+        return None if a is None else np.ascontiguousarray(a, dtype=np.float64)
+
     stepper = _core.WipeStepper(
         lip=lip._spec(),
         friction=law._spec(),
         node_length=b.ds, radius=np.ascontiguousarray(b.radius),
         **plan.pattern.core_motion(), arc_angles=np.ascontiguousarray(start.angles),
         arc_forces=np.ascontiguousarray(start.forces), dt=inp.dt, sample_rate=plan.fs,
-        record=plan.record, step=start.step,
-        x=None if start.x is None else np.ascontiguousarray(start.x, dtype=np.float64),
-        v=None if start.v is None else np.ascontiguousarray(start.v, dtype=np.float64))
+        record=plan.record, step=start.step, x=exact(start.x), v=exact(start.v),
+        body=None if inp.body is None else inp.body._spec(), support=inp.support,
+        q=exact(start.q), p=exact(start.p))
     stepper.check_chunk(plan.chunk_rows)
     return stepper
 
@@ -515,10 +560,12 @@ def _reducer(plan: _Plan, start: _Start) -> _core.WipeReducer:
 
 def _sink(plan: _Plan, start: _Start) -> Sink:
     keep, vel, dtype = plan.keep_samples, plan.velocity, plan.store_dtype
+    body = plan.inp.body is not None
     if start.writer is not None:
-        return StoreSink(start.writer, keep_samples=keep, velocity=vel, store_dtype=dtype)
+        return StoreSink(start.writer, keep_samples=keep, velocity=vel, store_dtype=dtype,
+                         body=body)
     return MemorySink(plan.total + 1, plan.columns, keep_samples=keep, velocity=vel,
-                      store_dtype=dtype)
+                      store_dtype=dtype, body=body)
 
 
 # ------------------------------------------------------------------------------ the chunks
@@ -616,6 +663,8 @@ def _in_memory(plan: _Plan, start: _Start, sink: MemorySink, reducer: _core.Wipe
         t=frozen(sink.t), theta=frozen(sink.theta), omega=frozen(sink.omega),
         x=None if sink.x is None else frozen(sink.x),
         v=None if sink.v is None else frozen(sink.v),
+        body_x=None if sink.body_x is None else frozen(sink.body_x),
+        body_v=None if sink.body_v is None else frozen(sink.body_v),
         record=np.asarray(plan.record_idx, dtype=np.intp), s=plan.s, strokes=stats,
         spectrum=spectrum_from(reducer.state(), plan.config, plan.s),
         contact_theta=start.angles, contact_force=start.forces, pattern=plan.pattern,

@@ -6,10 +6,16 @@ What it holds::
     meta        config (JSON: everything that defines the run), record, s, the contact table
                 over the arc, steps per sample, storage settings
     chunks      per chunk: t, theta, omega (rows,) float64; x [, v] (rows, recorded) in
-                column blocks of 32 (float64 or float32, compressed); the strokes it
-                finished (samples, mean, rms, p2p)
-    checkpoint  samples, strokes, step, complete, duration, the exact state x, v and the
-                reductions' accumulators at the last chunk boundary
+                column blocks of 32 (float64 or float32, compressed), and with a body
+                body_x [, body_v] likewise; the strokes it finished (samples, mean, rms, p2p)
+    checkpoint  samples, strokes, step, complete, duration, the exact state x, v (with a
+                body also its modal q, p) and the reductions' accumulators at the last
+                chunk boundary
+
+A chain run's store is as it was before bodies (no body key in its config, no q, p): stores
+written before stay readable and resumable. A body run's config holds the body and its
+support, so resuming it as a chain run (or the other way round) is refused as a different
+run.
 
 The checkpoint's ``samples`` and ``strokes`` are the truth: a reader shows no more, and a
 resume cuts anything written after them (a chunk a kill cut short) before going on.
@@ -41,6 +47,9 @@ COLUMN_BLOCK = 32
 _SLOT_SPARE = 1 << 16
 
 State = dict[str, NDArray[Any]]
+#: The integrator's exact state in a checkpoint (the rest is the reductions'): the lip's node
+#: values and, with a body, its modal coordinates (absent from a chain run's store).
+_EXACT_STATE = ("x_end", "v_end", "q_end", "p_end")
 
 
 def store_path(store: str | os.PathLike[str]) -> Path:
@@ -317,15 +326,25 @@ class Resumed:
     reduce: State
     contact_theta: NDArray[np.float64]
     contact_force: NDArray[np.float64]
+    q: NDArray[np.float64] | None = None  # the body's exact modal state (None: no body)
+    p: NDArray[np.float64] | None = None
+
+
+def sample_names(keep_samples: bool, velocity: bool, body: bool) -> tuple[str, ...]:
+    """The kept sample arrays: ``x`` (``v`` with the velocity), and with a body ``body_x``
+    (``body_v``)."""
+    if not keep_samples:
+        return ()
+    lip = ("x", "v") if velocity else ("x",)
+    return lip + tuple(f"body_{n}" for n in lip) if body else lip
 
 
 def _layout(cols: int, dtype: str, keep_samples: bool, velocity: bool,
-            strokes: bool) -> dict[str, Any]:
+            strokes: bool, body: bool) -> dict[str, Any]:
     """Which blobs hold each array (name, first column, end column)."""
     one = {n: {"ndim": 1, "dtype": "<f8", "blocks": [[n, 0, 1]]} for n in ("t", "theta", "omega")}
     blocks = [[b0, min(b0 + COLUMN_BLOCK, cols)] for b0 in range(0, cols, COLUMN_BLOCK)]
-    names = (["x"] + (["v"] if velocity else [])) if keep_samples else []
-    for n in names:
+    for n in sample_names(keep_samples, velocity, body):
         one[n] = {"ndim": 2, "dtype": np.dtype(dtype).str,
                   "blocks": [[f"{n}.{b0}", b0, b1] for b0, b1 in blocks]}
     if strokes:
@@ -358,12 +377,12 @@ class StoreWriter:
     def create(cls, path: Path, *, config: dict[str, Any], duration: float,
                arrays: Mapping[str, NDArray[Any]], largest_state: State, columns: int,
                steps_per_sample: int, store_dtype: str, codec: str, keep_samples: bool,
-               velocity: bool, strokes: bool) -> StoreWriter:
+               velocity: bool, strokes: bool, body: bool = False) -> StoreWriter:
         """A new store at ``path`` (replacing one there): written to a temporary file in the
         same folder and renamed into place, so a kill leaves the old file or the new one."""
         meta = {"format": FORMAT, "version": VERSION, "config": config, "columns": columns,
                 "steps_per_sample": steps_per_sample, "store_dtype": store_dtype,
-                "layout": _layout(columns, store_dtype, keep_samples, velocity, strokes)}
+                "layout": _layout(columns, store_dtype, keep_samples, velocity, strokes, body)}
         mrec = jr.encode_record(jr.META, meta, arrays)
         probe = jr.encode_record(jr.CHECKPOINT, _ck_meta(0, 0, 0, 0, 1e300, 1 << 62, 1 << 40),
                                  largest_state)
@@ -430,12 +449,11 @@ class StoreWriter:
                                             "complete": False, "closed": False}, codec)
         state = dict(info.state)
         w.state = state
-        reduce = {k: v for k, v in state.items() if k not in ("x_end", "v_end")}
-        return w, Resumed(samples, int(ck["strokes"]), int(ck["step"]),
-                          state.get("x_end") if samples else None,
-                          state.get("v_end") if samples else None, reduce,
-                          np.asarray(info.arrays["contact_theta"]),
-                          np.asarray(info.arrays["contact_force"]))
+        reduce = {k: v for k, v in state.items() if k not in _EXACT_STATE}
+        at = {k: state.get(k) if samples else None for k in _EXACT_STATE}
+        return w, Resumed(samples, int(ck["strokes"]), int(ck["step"]), at["x_end"],
+                          at["v_end"], reduce, np.asarray(info.arrays["contact_theta"]),
+                          np.asarray(info.arrays["contact_force"]), at["q_end"], at["p_end"])
 
     # ------------------------------------------------------------ appending
 

@@ -48,6 +48,7 @@ fn design(t_end: f64, sample_rate: f64, damping: f64) -> DesignPoint {
         friction: FrictionLaw::makkar_reference(),
         omega: Schedule::Constant(1.0),
         options,
+        body: None,
     }
 }
 

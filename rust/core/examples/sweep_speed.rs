@@ -45,6 +45,7 @@ fn design(k: usize) -> DesignPoint {
         friction: FrictionLaw::makkar_reference(),
         omega: Schedule::Constant(1.0),
         options: Options::rk4(0.5, 1e-4, 2000.0),
+        body: None,
     }
 }
 

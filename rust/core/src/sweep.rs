@@ -9,6 +9,7 @@ use crate::cancel::{self, Cancel};
 use crate::contact::batch::ScreenKind;
 use crate::contact::profile::ScreenShape;
 use crate::contact::{BladeSpec, ContactSolution, ContactSolver};
+use crate::dynamics::body::Body;
 use crate::dynamics::chain::LipParams;
 use crate::dynamics::friction::FrictionLaw;
 use crate::dynamics::integrate::{
@@ -43,6 +44,9 @@ pub struct DesignPoint {
     pub omega: Schedule,
     /// Integration options (method, t_end, dt, sample rate, recorded nodes).
     pub options: Options,
+    /// The body that carries the lip, held over the connector (`None`: the paper's chain);
+    /// with one, `lip` is the lip tip and the metrics are of the lip tip's displacement.
+    pub body: Option<Body>,
 }
 
 /// Per-design metrics computed in the core right after the run, with the definitions of
@@ -175,7 +179,7 @@ pub fn run_design_with(design: &DesignPoint, options: &SweepOptions) -> Result<D
         omega: design.omega.clone(),
         x0: vec![0.0; n],
         v0: vec![0.0; n],
-        body: None,
+        body: design.body.clone(),
         body_x0: Vec::new(),
         body_v0: Vec::new(),
     };
@@ -255,7 +259,10 @@ fn trajectory_and_metrics(
     )?;
     if extra > 0 {
         let keep = own.len();
-        for buf in [&mut tr.x, &mut tr.v] {
+        for buf in [&mut tr.x, &mut tr.v, &mut tr.body_x, &mut tr.body_v] {
+            if buf.is_empty() {
+                continue; // no body
+            }
             let mut w = 0;
             for r in 0..tr.t.len() {
                 for c in 0..keep {
@@ -287,7 +294,8 @@ fn trajectory_bytes(designs: &[DesignPoint]) -> f64 {
             let o = &d.options;
             let rows = (o.t_end * o.sample_rate).floor().max(0.0) + 1.0;
             let cols = o.record.as_ref().map_or(d.blade.n_nodes, Vec::len) as f64;
-            rows * (2.0 * cols + 1.0) * 8.0
+            let per_node = if d.body.is_some() { 4.0 } else { 2.0 };
+            rows * (per_node * cols + 1.0) * 8.0
         })
         .sum()
 }

@@ -3,8 +3,9 @@
 //! batch.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 use wiperrs_core::{
-    run_design, run_design_with, run_designs, run_designs_with, BladeSpec, Cancel, DesignMetrics,
-    DesignPoint, Error, FrictionLaw, LipParams, Options, Schedule, ScreenKind, SweepOptions,
+    run_design, run_design_with, run_designs, run_designs_with, simulate, BladeSpec, Body,
+    BodyParams, Cancel, DesignMetrics, DesignPoint, Error, FrictionLaw, LipParams, NormalForce,
+    Options, Problem, Schedule, ScreenKind, SweepOptions,
 };
 
 fn design(curvature: f64, load: f64) -> DesignPoint {
@@ -46,6 +47,7 @@ fn design(curvature: f64, load: f64) -> DesignPoint {
         friction: FrictionLaw::makkar_reference(),
         omega: Schedule::Constant(1.0),
         options,
+        body: None,
     }
 }
 
@@ -242,4 +244,89 @@ fn a_raised_token_stops_a_batch_quickly() {
         other => panic!("expected Cancelled, got {other:?}"),
     }
     assert!(lag < 0.1, "returned {lag} s after the token was raised");
+}
+
+/// The design with a light lip tip on a body held over the connector (the two-layer blade).
+fn design_with_body(curvature: f64, load: f64) -> DesignPoint {
+    let mut d = design(curvature, load);
+    d.lip = LipParams {
+        mass: 2.6e-3,
+        stiffness: 1e4,
+        damping: 0.5,
+        coupling_stiffness: 0.34,
+        coupling_damping: 1.7e-5,
+    };
+    d.body = Some(Body {
+        params: BodyParams {
+            mass: 0.14,
+            bending_stiffness: 19.0,
+            damping: 3.0,
+            support_stiffness: 5000.0,
+            support_damping: 3.0,
+            arm_mass: 0.05,
+        },
+        support: (0.295, 0.355),
+        mode_cutoff: 2000.0,
+    });
+    d.options = Options::rk4(0.02, 2.5e-6, 4000.0);
+    d.options.record = Some(vec![0, 20, 40]);
+    d
+}
+
+#[test]
+fn designs_with_a_body_run_the_two_layer_blade_bit_identically_in_any_batch() {
+    let designs: Vec<DesignPoint> = (0..4)
+        .map(|k| design_with_body(0.2 + 0.1 * k as f64, 10.0 + k as f64))
+        .collect();
+    // One design against `simulate` of the same two-layer problem built by hand.
+    let d = &designs[1];
+    let alone = run_design(d).unwrap();
+    let n = d.blade.n_nodes;
+    let ds = d.blade.spacing();
+    let problem = Problem {
+        lip: d.lip,
+        node_length: ds,
+        friction: d.friction,
+        radius: (0..n).map(|i| d.heel_radius + i as f64 * ds).collect(),
+        normal_force: NormalForce::Constant(alone.contact.force.clone()),
+        omega: d.omega.clone(),
+        x0: vec![0.0; n],
+        v0: vec![0.0; n],
+        body: d.body.clone(),
+        body_x0: Vec::new(),
+        body_v0: Vec::new(),
+    };
+    let direct = simulate(&problem, &d.options).unwrap();
+    let tr = alone.trajectory.as_ref().unwrap();
+    assert!(tr.body_modes > 0);
+    assert_eq!((&tr.x, &tr.body_x), (&direct.x, &direct.body_x));
+    assert!(tr.body_x.iter().any(|&y| y.abs() > 1e-8), "the body moves");
+    // Metrics with a record that lacks the centre: the kept columns stay the design's own,
+    // the body's as well as the lip's.
+    let mut lacking = d.clone();
+    lacking.options.record = Some(vec![0, 40]);
+    let both = SweepOptions {
+        metrics: true,
+        keep_trajectory: true,
+        cancel: None,
+    };
+    let cut = run_design_with(&lacking, &both).unwrap();
+    let ct = cut.trajectory.as_ref().unwrap();
+    let column = |a: &[f64], cols: usize, c: usize| -> Vec<f64> {
+        a.iter().skip(c).step_by(cols).copied().collect()
+    };
+    assert_eq!(ct.record, vec![0, 40]);
+    assert_eq!(column(&ct.body_x, 2, 1), column(&tr.body_x, 3, 2));
+    assert_eq!(column(&ct.x, 2, 0), column(&tr.x, 3, 0));
+    // Any thread count, the same bits.
+    let one: Vec<_> = designs.iter().map(|d| run_design(d).unwrap()).collect();
+    for threads in [Some(1), Some(3)] {
+        for (a, b) in one.iter().zip(run_designs(&designs, threads).unwrap()) {
+            let (a, b) = (
+                a.trajectory.as_ref().unwrap(),
+                b.unwrap().trajectory.unwrap(),
+            );
+            assert_eq!((&a.x, &a.body_x), (&b.x, &b.body_x));
+        }
+    }
 }

@@ -3,8 +3,8 @@
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use wiperrs_core::{
-    BladeSpec, DesignMetrics, DesignOutcome, DesignPoint, Error, FrictionLaw, LipParams, Options,
-    Schedule, ScreenKind, SweepOptions,
+    BladeSpec, Body, BodyParams, DesignMetrics, DesignOutcome, DesignPoint, Error, FrictionLaw,
+    LipParams, Options, Schedule, ScreenKind, SweepOptions,
 };
 
 use crate::convert::{slice1, slice2};
@@ -40,16 +40,53 @@ fn column<'a>(arr: &'a PyReadonlyArray1<'_, f64>, name: &str, m: usize) -> PyRes
     Ok(s)
 }
 
+/// The bodies' rows (m × 9), checked for shape.
+fn body_rows<'a>(b: &'a PyReadonlyArray2<'_, f64>, m: usize) -> PyResult<&'a [f64]> {
+    let (values, rows, cols) = slice2(b, "bodies")?;
+    if rows != m || cols != 9 {
+        return Err(input_error(format!(
+            "bodies is {rows}×{cols}, expected {m}×9 (designs × mass, bending_stiffness, \
+             damping, support_stiffness, support_damping, arm_mass, mode_cutoff, support start, \
+             support end)"
+        )));
+    }
+    Ok(values)
+}
+
+/// One design's body (a row of NaN: none); its values are checked when the design runs, so a
+/// bad body fails its design alone.
+fn body_of_row(r: &[f64]) -> Option<Body> {
+    if r.iter().all(|v| v.is_nan()) {
+        return None;
+    }
+    Some(Body {
+        params: BodyParams {
+            mass: r[0],
+            bending_stiffness: r[1],
+            damping: r[2],
+            support_stiffness: r[3],
+            support_damping: r[4],
+            arm_mass: r[5],
+        },
+        mode_cutoff: r[6],
+        support: (r[7], r[8]),
+    })
+}
+
 /// Run designs: `blades` (m × 5: length, ei, connector_length, connector_stiffness_factor,
 /// foundation_stiffness), `precurvature` and `screens` (m × n), `lips` (m × 5: mass,
 /// stiffness, damping, coupling_stiffness, coupling_damping), one friction law per design,
 /// and per-design scalars. `record` is the node list kept for every design (with
 /// `keep_trajectory`); `metrics` computes each design's metrics in the core, right after its
-/// run. Ctrl-C stops the batch: no new design starts, running ones stop within milliseconds.
+/// run. `bodies` (m × 9: mass, bending_stiffness, damping, support_stiffness,
+/// support_damping, arm_mass, mode_cutoff, support start, support end; a row of NaN: no body)
+/// gives designs the body that carries the lip. Ctrl-C stops the batch: no new design starts,
+/// running ones stop within milliseconds.
 #[pyfunction]
 #[pyo3(signature = (*, blades, precurvature, screen_kinds, screens, loads, attachments,
     heel_radii, lips, friction_kinds, friction_params, omegas, t_ends, dts, sample_rates,
-    record, metrics=true, keep_trajectory=false, n_threads=None, ei_profiles=None))]
+    record, metrics=true, keep_trajectory=false, n_threads=None, ei_profiles=None,
+    bodies=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_designs<'py>(
     py: Python<'py>,
@@ -72,6 +109,7 @@ pub fn run_designs<'py>(
     keep_trajectory: bool,
     n_threads: Option<usize>,
     ei_profiles: Option<PyReadonlyArray2<'py, f64>>,
+    bodies: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Vec<DesignReturn<'py>>> {
     let (bl, m, bcols) = slice2(&blades, "blades")?;
     let (pre, pm, n) = slice2(&precurvature, "precurvature")?;
@@ -108,6 +146,10 @@ pub fn run_designs<'py>(
             }
             Some(values)
         }
+        None => None,
+    };
+    let bodies = match &bodies {
+        Some(b) => Some(body_rows(b, m)?),
         None => None,
     };
     let loads = column(&loads, "loads", m)?;
@@ -161,6 +203,7 @@ pub fn run_designs<'py>(
                 friction: FrictionLaw::from_parts(&friction_kinds[k], &friction_params[k])?,
                 omega: Schedule::Constant(omegas[k]),
                 options,
+                body: bodies.and_then(|b| body_of_row(&b[k * 9..(k + 1) * 9])),
             })
         })
         .collect();

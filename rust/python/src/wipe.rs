@@ -13,7 +13,7 @@ use wiperrs_core::{
 
 use crate::convert::{slice1, slice2};
 use crate::errors::{input_error, run_cancellable, run_detached, WiperrsError};
-use crate::specs::{FrictionSpec, LipSpec};
+use crate::specs::{body_of, BodySpec, FrictionSpec, LipSpec};
 
 fn poisoned() -> PyErr {
     WiperrsError::new_err(
@@ -62,6 +62,23 @@ fn motion(
     }
 }
 
+/// A saved modal state (None: none given).
+fn modal(a: Option<&PyReadonlyArray1<'_, f64>>, name: &str) -> PyResult<Vec<f64>> {
+    Ok(match a {
+        Some(a) => slice1(a, name)?.to_vec(),
+        None => Vec::new(),
+    })
+}
+
+/// The body at rest in its `modes` when no modal state was given.
+fn at_rest_if_empty(given: Vec<f64>, modes: usize) -> Vec<f64> {
+    if given.is_empty() {
+        vec![0.0; modes]
+    } else {
+        given
+    }
+}
+
 fn arc_forces(
     angles: &PyReadonlyArray1<'_, f64>,
     forces: &PyReadonlyArray2<'_, f64>,
@@ -91,10 +108,17 @@ pub struct WipeChunk {
     omega: Vec<f64>,
     x: Vec<f64>,
     v: Vec<f64>,
+    /// The body's displacement and velocity at the recorded nodes (empty without a body).
+    body_x: Vec<f64>,
+    body_v: Vec<f64>,
     cols: usize,
     step: u64,
     x_end: Vec<f64>,
     v_end: Vec<f64>,
+    /// The body's exact modal state after the chunk (empty without a body).
+    q_end: Vec<f64>,
+    p_end: Vec<f64>,
+    with_body: bool,
 }
 
 #[pymethods]
@@ -123,9 +147,33 @@ impl WipeChunk {
     fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         array2(py, &self.v, self.cols)
     }
+    /// None without a body.
+    #[getter]
+    fn body_x<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        self.has_body()
+            .then(|| array2(py, &self.body_x, self.cols))
+            .transpose()
+    }
+    /// None without a body.
+    #[getter]
+    fn body_v<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        self.has_body()
+            .then(|| array2(py, &self.body_v, self.cols))
+            .transpose()
+    }
     #[getter]
     fn step(&self) -> u64 {
         self.step
+    }
+    /// The body's modal coordinates after the chunk (None without a body).
+    #[getter]
+    fn q_end<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.has_body().then(|| array1(py, &self.q_end))
+    }
+    /// The body's modal velocities after the chunk (None without a body).
+    #[getter]
+    fn p_end<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.has_body().then(|| array1(py, &self.p_end))
     }
     #[getter]
     fn x_end<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -134,6 +182,12 @@ impl WipeChunk {
     #[getter]
     fn v_end<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         array1(py, &self.v_end)
+    }
+}
+
+impl WipeChunk {
+    fn has_body(&self) -> bool {
+        self.with_body
     }
 }
 
@@ -151,7 +205,7 @@ impl WipeStepper {
     #[new]
     #[pyo3(signature = (*, lip, friction, node_length, radius, motion_kind, motion_start,
         motion_arc, motion_period, motion_table, arc_angles, arc_forces, dt, sample_rate,
-        record, step=0, x=None, v=None))]
+        record, step=0, x=None, v=None, body=None, support=None, q=None, p=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -172,9 +226,14 @@ impl WipeStepper {
         step: u64,
         x: Option<PyReadonlyArray1<'_, f64>>,
         v: Option<PyReadonlyArray1<'_, f64>>,
+        body: Option<PyRef<'_, BodySpec>>,
+        support: Option<(f64, f64)>,
+        q: Option<PyReadonlyArray1<'_, f64>>,
+        p: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<Self> {
         let radius = slice1(&radius, "radius")?.to_vec();
         let n = radius.len();
+        let body = body_of(body.as_deref(), support)?;
         let problem = WipeProblem {
             lip: lip.core(),
             node_length,
@@ -188,6 +247,7 @@ impl WipeStepper {
                 &motion_table,
             )?,
             forces: self::arc_forces(&arc_angles, &arc_forces, n)?,
+            body,
         };
         let options = WipeOptions {
             dt,
@@ -205,9 +265,19 @@ impl WipeStepper {
                 Some(a) => slice1(a, "v")?.to_vec(),
                 None => vec![0.0; n],
             },
+            q: modal(q.as_ref(), "q")?,
+            p: modal(p.as_ref(), "p")?,
         };
         let stepper = run_detached(py, move || {
-            CoreStepper::new(WipeIntegrator::new(problem, &options)?, state)
+            let integrator = WipeIntegrator::new(problem, &options)?;
+            // A run with a body starts at rest in its modes unless given a saved q, p.
+            let modes = integrator.body_modes();
+            let state = WipeState {
+                q: at_rest_if_empty(state.q, modes),
+                p: at_rest_if_empty(state.p, modes),
+                ..state
+            };
+            CoreStepper::new(integrator, state)
         })?;
         let w = stepper.integrator();
         Ok(WipeStepper {
@@ -235,10 +305,15 @@ impl WipeStepper {
                 omega: chunk.omega,
                 x: chunk.x,
                 v: chunk.v,
+                body_x: chunk.body_x,
+                body_v: chunk.body_v,
                 cols,
                 step: s.step,
                 x_end: s.x.clone(),
                 v_end: s.v.clone(),
+                q_end: s.q.clone(),
+                p_end: s.p.clone(),
+                with_body: st.integrator().two_layer().is_some(),
             }))
         })?;
         out.ok_or_else(poisoned)
@@ -261,6 +336,16 @@ impl WipeStepper {
     #[getter]
     fn columns(&self) -> usize {
         self.cols
+    }
+    /// The body modes the run keeps (0 without a body): the length of `q_end`, `p_end`.
+    #[getter]
+    fn body_modes(&self) -> PyResult<usize> {
+        Ok(self
+            .inner
+            .lock()
+            .map_err(|_| poisoned())?
+            .integrator()
+            .body_modes())
     }
     #[getter]
     fn isa(&self) -> &'static str {

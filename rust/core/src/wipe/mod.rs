@@ -515,12 +515,10 @@ impl WipeIntegrator {
 mod advance;
 pub mod stepper;
 pub mod strokes;
-pub mod travel;
 pub mod welch;
 
 pub use stepper::{WipeReducer, WipeStepper};
 pub use strokes::{FinishedStrokes, StrokeAccumulator, StrokeClock};
-pub use travel::TravelAccumulator;
 pub use welch::WelchAccumulator;
 
 #[cfg(test)]
