@@ -173,7 +173,7 @@ def test_a_body_store_is_not_resumed_as_another_run(tmp_path: Path) -> None:
     path = tmp_path / "b.wipe"
     simulate_wipe(None, SURFACE, PATTERN, 0.1, store=path, chunk=0.05, **PIECES)
     chain = {**PIECES, "body": None, "lip": Lip.paper_chain()}
-    with pytest.raises(InputError, match="different run: .*body"):
+    with pytest.raises(InputError, match=r"different run: .*body"):
         simulate_wipe(None, SURFACE, PATTERN, 0.2, store=path, chunk=0.05, resume=True,
                       **chain)
     stiffer = replace(BODY, support_stiffness=2.0 * BODY.support_stiffness)
@@ -201,13 +201,13 @@ def test_the_design_body_is_used_and_keywords_win() -> None:
 
 
 def test_body_refusals_are_named() -> None:
-    with pytest.raises(InputError, match="body must be a wiperrs.Body"):
+    with pytest.raises(InputError, match=r"body must be a wiperrs\.Body"):
         simulate_wipe(None, SURFACE, PATTERN, 0.05, **{**PIECES, "body": "steel"})
     with pytest.raises(InputError, match="connector_length = 0"):
         simulate_wipe(None, SURFACE, PATTERN, 0.05,
                       **{**PIECES, "blade": BLADE.with_(connector_length=0.0)})
     # The design's 1e-5 s (a speed step's) is beyond the lip tip's limit at the reversals.
-    with pytest.raises(StabilityError, match="dt = 0.00001 s is beyond"):
+    with pytest.raises(StabilityError, match=r"dt = 0\.00001 s is beyond"):
         simulate_wipe(Design.reference().with_overrides({"blade": BLADE}), SURFACE, PATTERN,
                       0.05, progress=False)
     assert simulate_wipe(None, SURFACE, PATTERN, 0.01, blade=BLADE, body=BODY,

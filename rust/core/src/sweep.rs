@@ -179,7 +179,7 @@ pub fn run_design_with(design: &DesignPoint, options: &SweepOptions) -> Result<D
         omega: design.omega.clone(),
         x0: vec![0.0; n],
         v0: vec![0.0; n],
-        body: design.body.clone(),
+        body: design.body,
         body_x0: Vec::new(),
         body_v0: Vec::new(),
     };

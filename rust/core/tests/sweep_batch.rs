@@ -292,7 +292,7 @@ fn designs_with_a_body_run_the_two_layer_blade_bit_identically_in_any_batch() {
         omega: d.omega.clone(),
         x0: vec![0.0; n],
         v0: vec![0.0; n],
-        body: d.body.clone(),
+        body: d.body,
         body_x0: Vec::new(),
         body_v0: Vec::new(),
     };
