@@ -3,8 +3,10 @@
 //! and stepped runs against one long run (bit for bit), the same bits on every instruction
 //! set, and a body made effectively fixed against the paper's chain.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+use std::time::{Duration, Instant};
+
 use wiperrs_core::{
-    simulate, ArcForces, Body, BodyParams, Error, FrictionLaw, Isa, LipParams, NormalForce,
+    simulate, ArcForces, Body, BodyParams, Cancel, Error, FrictionLaw, Isa, LipParams, NormalForce,
     Options, Problem, Schedule, WipeIntegrator, WipeMotion, WipeOptions, WipeProblem, WipeState,
     WipeStepper,
 };
@@ -309,4 +311,36 @@ fn bad_body_states_are_named() {
         WipeIntegrator::new(problem(Some(body())), &coarse),
         Err(Error::StepBeyondStability { .. })
     ));
+}
+
+#[test]
+fn a_raised_token_stops_a_run_with_a_body_and_keeps_its_state() {
+    let w = integrator();
+    let cancel = Cancel::new();
+    let c = cancel.clone();
+    let raiser = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(100));
+        c.raise();
+        Instant::now()
+    });
+    let mut state = w.at_rest();
+    // 250 s of wipe: far longer than the test if it were not stopped.
+    let err = w
+        .advance_with(&mut state, 10_000_000, Some(&cancel))
+        .unwrap_err();
+    let lag = Instant::now().duration_since(raiser.join().unwrap());
+    assert!(matches!(err, Error::Cancelled { .. }), "{err:?}");
+    assert!(lag < Duration::from_millis(100), "{lag:?}");
+    assert_eq!(state, w.at_rest());
+    // The stepper too: a cancelled chunk leaves it where the last completed one did.
+    let mut st = WipeStepper::new(w.clone(), w.at_rest()).unwrap();
+    st.advance(10, None).unwrap();
+    let before = st.state().clone();
+    let raised = Cancel::new();
+    raised.raise();
+    assert!(matches!(
+        st.advance(1000, Some(&raised)),
+        Err(Error::Cancelled { .. })
+    ));
+    assert_eq!(st.state(), &before);
 }
