@@ -146,6 +146,9 @@ def test_the_store_holds_the_body_and_matches_memory(whole: WipeRun) -> None:
     assert np.abs(np.asarray(mem.body_x)).max() > 1e-7
     again = WipeRun.open(whole.store)  # type: ignore[arg-type]
     np.testing.assert_array_equal(again.body_x[::7, 3], np.asarray(mem.body_x)[::7, 3])
+    ds = again.to_xarray()
+    assert ds["body_x"].attrs["units"] == "m" and ds["body_v"].dims == ("time", "node")
+    np.testing.assert_array_equal(ds["body_x"].values, np.asarray(mem.body_x))
 
 
 def test_an_interrupted_body_run_resumes_bit_for_bit(tmp_path: Path, whole: WipeRun) -> None:

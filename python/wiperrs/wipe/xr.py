@@ -60,6 +60,12 @@ def run_dataset(run: WipeRun) -> Any:
                                                      "displacement along the wipe"})
     if run.v is not None:
         data["v"] = (("time", "node"), lazy(run.v), {"units": "m/s", "long_name": "lip velocity"})
+    for name, unit, what in (("body_x", "m", "displacement along the wipe"),
+                             ("body_v", "m/s", "velocity")):
+        arr = getattr(run, name)
+        if arr is not None:  # a run with a body
+            data[name] = (("time", "node"), lazy(arr), {"units": unit,
+                                                        "long_name": f"body {what}"})
     st = run.strokes
     if st is not None:
         coords["stroke"] = ("stroke", np.asarray(st.index, dtype=np.int32),
