@@ -429,7 +429,10 @@ def run_designs(
 ]:
     """Contact then dynamics for each design, in parallel (GIL released, Ctrl-C stops it):
     per design (error, force, t, x, metrics); metrics = (p2p, rms at heel/centre/tip in m,
-    dominant frequency in Hz, heel settling time in s)."""
+    dominant frequency in Hz, heel settling time in s). ``bodies`` (designs x 9: mass,
+    bending_stiffness, damping, support_stiffness, support_damping, arm_mass, mode_cutoff,
+    support start and end in m; a row of NaN: the paper's chain) gives designs a body; x is
+    then the lip tip's."""
 
 @final
 class StabilityOutput:

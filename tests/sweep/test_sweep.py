@@ -148,3 +148,15 @@ def test_a_bad_body_design_fails_alone(body_base: Design) -> None:
     df = sweep(body_base, designs=[{"blade.connector_length": 0.0}, {}], progress=False)
     assert "connector_length = 0" in df["error"].iloc[0]
     assert df["error"].iloc[1] is None and np.isfinite(df["heel_p2p_m"].iloc[1])
+
+
+def test_the_core_names_a_bodies_array_of_the_wrong_shape(body_base: Design) -> None:
+    from wiperrs import _core
+    from wiperrs.sweep import _columns, _record
+
+    cols = _columns([body_base])
+    assert cols["bodies"].shape == (1, 9)
+    assert _columns([body_base.replace("body", None)])["bodies"] is None
+    cols["bodies"] = np.ascontiguousarray(cols["bodies"][:, :8])
+    with pytest.raises(InputError, match="bodies is 1×8, expected 1×9"):
+        _core.run_designs(**cols, record=_record(body_base))
