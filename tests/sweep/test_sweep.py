@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
+import multiprocessing as mp
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
 import pandas as pd
@@ -139,6 +140,11 @@ def test_a_body_sweep_runs_the_blade_in_motion_bit_identically(body_base: Design
         assert row.heel_p2p_m == x[half].max() - x[half].min()
     # The arm's stiffness changes the motion (the body is not fixed).
     assert df["heel_p2p_m"].iloc[0] != df["heel_p2p_m"].iloc[2]
+    # A process pool (the designs, bodies included, pickled to workers) gives the same rows
+    # (spawned: a fork of this process, rayon's threads started, could hang).
+    with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
+        remote = sweep(body_base, grid=grid, executor=pool, progress=False)
+    pd.testing.assert_frame_equal(df, remote, check_exact=True)
     # Without a body the same design is the chain's: other numbers.
     chain = sweep(body_base.replace("body", None), grid={"load": [10.0]}, progress=False)
     assert chain["heel_p2p_m"].iloc[0] != df["heel_p2p_m"].iloc[0]
