@@ -271,7 +271,8 @@ def simulate_wipe(
     velocity
         Keep the velocity samples too.
     stroke_stats
-        Stream per-stroke mean, RMS and peak-to-peak per node (:class:`StrokeStats`).
+        Stream per-stroke mean, RMS and peak-to-peak per node (:class:`StrokeStats`), of the
+        lip's displacement ``x`` (the lip tip's, with a body), as the spectrum.
     spectrum
         Stream a running Welch spectrum per node: True (segments of
         :data:`DEFAULT_SPECTRUM_NPERSEG` samples), a segment length, or False.
