@@ -33,10 +33,12 @@ mod dense;
 mod onset;
 mod qep;
 mod sensitivity;
+mod two_layer;
 
 pub use batch::{analyse_each, analyse_many, SlidingCase};
 pub use onset::{find_onset, Onset};
 pub use sensitivity::{sensitivity, Sensitivity};
+pub use two_layer::{analyse_two_layer, DENSE_MAX_NODES as TWO_LAYER_DENSE_MAX_NODES};
 
 use aberth::Approximations;
 use qep::{Qep, C64};
@@ -127,8 +129,12 @@ pub enum Solver {
     /// The certified O(n^2) Aberth iteration.
     Aberth,
     /// The dense O(n^3) Schur fallback (the Aberth result could not be certified; up to
-    /// [`DENSE_FALLBACK_MAX_NODES`] nodes).
+    /// [`DENSE_FALLBACK_MAX_NODES`] nodes; for the two-layer blade, every eigenvalue, or the
+    /// fallback up to [`TWO_LAYER_DENSE_MAX_NODES`]).
     Dense,
+    /// The two-layer blade's shift-invert Arnoldi on its banded factorisation, certified by
+    /// an argument-principle count ([`analyse_two_layer`]).
+    ShiftInvert,
 }
 
 /// The linear stability of steady sliding.
@@ -324,7 +330,7 @@ pub(crate) fn reporting_order(a: &Approximations) -> Vec<usize> {
 }
 
 /// How many modes `which` asks for out of `available`.
-fn wanted(which: Which, available: usize) -> Result<usize> {
+pub(crate) fn wanted(which: Which, available: usize) -> Result<usize> {
     match which {
         Which::All => Ok(available),
         Which::Rightmost(0) => Err(Error::InvalidParameter {

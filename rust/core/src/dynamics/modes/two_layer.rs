@@ -1,0 +1,429 @@
+//! Linear stability of steady sliding of the two-layer blade ([`crate::dynamics::body`]):
+//! the lip on a moving body, linearised as the chain's ([`super`]).
+//!
+//! Unknowns interleaved per node, `z = (x_0, y_0, x_1, y_1, ...)` (lip, body), so that the
+//! matrices of [`TwoLayerModel`] are banded ([`band`]): `M` diagonal, `C` and `K` of
+//! half-bandwidth 4. Steady sliding holds `K z* = (mu(V_i) N_i on the lip, 0 on the body)`;
+//! linearised about it, the friction adds `mu'(V_i) N_i` to lip node `i`'s damping, and the
+//! eigenvalues are those of `det(lambda^2 M + lambda C + K) = 0` (4n of them). Conventions
+//! (pairs once, `f > 0`, order, shapes: the lip part, largest component 1) are the chain's.
+//!
+//! Solvers:
+//! - [`Which::All`]: the dense real Schur of the `4n x 4n` first-order matrix ([`dense`]),
+//!   each eigenvalue then polished on the banded `P(lambda)` ([`arnoldi::refine`]);
+//!   [`Solver::Dense`], not certified (as the chain's dense solver), up to
+//!   [`DENSE_MAX_NODES`].
+//! - [`Which::Rightmost`]: shift-invert Arnoldi ([`arnoldi`]) about shifts on the right of
+//!   the spectrum, `Re s` = the bound below, `Im s` across the lip's band, each pair polished
+//!   to a backward error of 1e-13. Then [`count`] proves (up to the rounding of evaluating
+//!   `det P` and the phase tracking's step control) how many eigenvalues lie to the right
+//!   of a line left of the k-th reported one, by the argument principle on `det P(lambda)`
+//!   (O(n) per point from the banded LU) around the box that holds every eigenvalue right of
+//!   that line: every eigenvalue has `Re lambda <= max_i (-mu'_i N_i)^+ / m_l,i` (`C` less
+//!   the friction is positive semi-definite, so the scalar quadratic of any eigenvector has
+//!   roots no further right) and a complex one `|lambda|^2 <= max eig M^-1 K` (Gershgorin).
+//!   When the count equals the number found there, the result is certified
+//!   ([`Solver::ShiftInvert`]); otherwise the dense solver runs ([`Solver::Dense`], not
+//!   certified) up to [`DENSE_MAX_NODES`], and beyond it the shift-invert result is returned
+//!   uncertified.
+mod arnoldi;
+mod band;
+mod count;
+mod dense;
+
+pub use dense::DENSE_MAX_NODES;
+
+use band::{BandLu, Pencil};
+
+use super::qep::{normalise_max, C64};
+use super::{linearise, wanted, Mode, ModesOptions, Sliding, Solver, Stability, Which};
+use crate::alloc;
+use crate::cancel::Cancel;
+use crate::dynamics::body::{Body, TwoLayerModel};
+use crate::error::{Error, Result};
+
+/// The largest two-layer blade the dense fallback runs on (as for every eigenvalue: at 308
+/// nodes 3-5 s here, slow but right; beyond it the uncertified shift-invert result).
+pub const DENSE_FALLBACK_MAX_NODES: usize = DENSE_MAX_NODES;
+
+/// Backward error the polished eigenpairs reach (rounding allows about `1e-16 * dim`).
+const POLISHED: f64 = 1e-12;
+
+/// The linear stability of steady sliding of `problem`'s lip on `body` (see the module
+/// notes). `problem.lip` is the lip on the body (its stiffness and damping are the tie).
+pub fn analyse_two_layer(
+    problem: &Sliding,
+    body: &Body,
+    options: &ModesOptions,
+    cancel: Option<&Cancel>,
+) -> Result<Stability> {
+    let lin = linearise(problem)?;
+    let n = lin.chain.n;
+    wanted(options.which, 1)?;
+    let model = TwoLayerModel::new(&problem.lip, body, n, problem.node_length)?;
+    let friction: Vec<f64> = (0..n)
+        .map(|i| lin.slope[i] * problem.normal_force[i])
+        .collect();
+    let pencil = Pencil::new(&model, &friction)?;
+    let steady_state = steady_state(&pencil, problem, &lin.speed)?;
+    let found = eigenpairs(&pencil, &friction, &model, options.which, cancel)?;
+    let count = wanted(options.which, found.pairs.len())?;
+    if options.shapes {
+        alloc::check(
+            "mode shapes",
+            2 * count * n,
+            8,
+            "ask for fewer modes or no shapes",
+        )?;
+    }
+    let modes = found.pairs[..count]
+        .iter()
+        .map(|p| mode(p, options.shapes))
+        .collect();
+    let node_damping: Vec<f64> = (0..n).map(|i| model.tie_c[i] + friction[i]).collect();
+    let regularised_below = problem.law.regularised_below();
+    Ok(Stability {
+        modes,
+        steady_state,
+        negative_damping: node_damping.iter().map(|&d| d < 0.0).collect(),
+        node_damping,
+        regularised: lin
+            .speed
+            .iter()
+            .map(|v| v.abs() < regularised_below)
+            .collect(),
+        friction_slope: lin.slope,
+        regularised_below,
+        solver: found.solver,
+        certified: found.certified,
+        sweeps: found.sweeps,
+    })
+}
+
+/// One reported mode of a polished pair.
+fn mode(p: &Polished, shapes: bool) -> Mode {
+    let z = p.lambda;
+    let (shape_re, shape_im) = if shapes {
+        let mut x: Vec<C64> = p.z.iter().step_by(2).copied().collect();
+        normalise_max(&mut x);
+        (
+            x.iter().map(|c| c.re).collect(),
+            x.iter().map(|c| c.im).collect(),
+        )
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    Mode {
+        growth_rate: z.re,
+        frequency: z.im / (2.0 * std::f64::consts::PI),
+        damping_ratio: -z.re / z.norm(),
+        error_bound: p.bound,
+        shape_re,
+        shape_im,
+    }
+}
+
+/// The lip's steady displacement `x*` of `K z* = F` (NaN where `K` is singular: a body on
+/// no support has no steady state under a net force).
+fn steady_state(p: &Pencil, problem: &Sliding, speed: &[f64]) -> Result<Vec<f64>> {
+    let n = p.dim / 2;
+    let mut mu = alloc::zeroed::<f64>("steady state", n, "use fewer nodes")?;
+    problem.law.mu_into(speed, &mut mu)?;
+    let mut rhs = vec![C64::new(0.0, 0.0); p.dim];
+    for i in 0..n {
+        rhs[2 * i] = C64::new(mu[i] * problem.normal_force[i], 0.0);
+    }
+    let lu = BandLu::new(p, C64::new(0.0, 0.0), 0.0)?;
+    lu.solve(&mut rhs);
+    Ok((0..n)
+        .map(|i| {
+            let x = rhs[2 * i].re;
+            if x.is_finite() {
+                x
+            } else {
+                f64::NAN
+            }
+        })
+        .collect())
+}
+
+/// Polished pairs in reporting order, and how they were found.
+struct Found {
+    pairs: Vec<Polished>,
+    solver: Solver,
+    certified: bool,
+    sweeps: usize,
+}
+
+/// A polished eigenpair and its error bound (1/s).
+pub(crate) struct Polished {
+    pub lambda: C64,
+    pub z: Vec<C64>,
+    pub bound: f64,
+}
+
+/// The eigenpairs `which` asks for (see the module notes).
+fn eigenpairs(
+    p: &Pencil,
+    friction: &[f64],
+    model: &TwoLayerModel,
+    which: Which,
+    cancel: Option<&Cancel>,
+) -> Result<Found> {
+    let n = model.n;
+    match which {
+        Which::All => {
+            check_dense_size(n, "number of nodes")?;
+            let pairs = all_pairs(p, cancel)?;
+            Ok(Found {
+                pairs,
+                solver: Solver::Dense,
+                certified: false,
+                sweeps: 0,
+            })
+        }
+        Which::Rightmost(k) => {
+            let right = rightmost(p, friction, model, k, cancel)?;
+            if right.certified || n > DENSE_FALLBACK_MAX_NODES {
+                return Ok(right);
+            }
+            crate::cancel::poll(cancel, "two-layer eigenvalues (dense fallback)", 0, 1)?;
+            let pairs = all_pairs(p, cancel)?;
+            Ok(Found {
+                pairs,
+                solver: Solver::Dense,
+                certified: false,
+                sweeps: right.sweeps,
+            })
+        }
+    }
+}
+
+fn check_dense_size(n: usize, name: &'static str) -> Result<()> {
+    if n > DENSE_MAX_NODES {
+        return Err(Error::InvalidParameter {
+            name,
+            value: n as f64,
+            allowed: "<= 320 nodes for every eigenvalue of the two-layer blade (the dense \
+                      solver); ask for the rightmost ones",
+        });
+    }
+    Ok(())
+}
+
+/// Every eigenpair by the dense solver, each polished, in reporting order.
+fn all_pairs(p: &Pencil, cancel: Option<&Cancel>) -> Result<Vec<Polished>> {
+    let values = dense::eigenvalues(p)?;
+    let mut pairs = Vec::with_capacity(values.len());
+    for (done, &l) in values.iter().enumerate() {
+        if done % 64 == 63 {
+            crate::cancel::poll(
+                cancel,
+                "two-layer eigenvectors",
+                done as u64,
+                values.len() as u64,
+            )?;
+        }
+        let start = start_vector(p, l)?;
+        let mut pair = arnoldi::refine(p, l, start, POLISHED, 3)?;
+        if l.im == 0.0 || pair.lambda.im.abs() < 1e-12 * pair.lambda.norm() {
+            pair.lambda.im = 0.0;
+        }
+        // Keep the dense value where polishing moved it to another eigenvalue.
+        let lambda = if (pair.lambda - l).norm() <= 1e-6 * l.norm().max(1.0) {
+            pair.lambda
+        } else {
+            l
+        };
+        // What rounding alone allows: the first-order bound at a backward error of eps dim.
+        let eta = pair.backward.max(f64::EPSILON * p.dim as f64);
+        let bound = count::error_estimate(p, lambda, &pair.z, eta);
+        pairs.push(Polished {
+            lambda: conj_up(lambda),
+            z: pair.z,
+            bound,
+        });
+    }
+    sort(&mut pairs);
+    Ok(pairs)
+}
+
+/// The eigenvalue of a pair with `Im >= 0`.
+fn conj_up(l: C64) -> C64 {
+    if l.im < 0.0 {
+        l.conj()
+    } else {
+        l
+    }
+}
+
+/// An approximate eigenvector of `P(l)` by two steps of inverse iteration from a generic
+/// start.
+fn start_vector(p: &Pencil, l: C64) -> Result<Vec<C64>> {
+    let lu = BandLu::new(p, l, f64::MIN_POSITIVE * 1e10)?;
+    let mut z: Vec<C64> = (0..p.dim)
+        .map(|i| {
+            C64::new(
+                1.0 + 0.5 * (0.7 * i as f64).sin(),
+                0.3 * (1.3 * i as f64).cos(),
+            )
+        })
+        .collect();
+    for _ in 0..2 {
+        lu.solve(&mut z);
+        let norm = z.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            break;
+        }
+        z.iter_mut().for_each(|c| *c /= norm);
+    }
+    Ok(z)
+}
+
+/// Growth rate descending, then frequency ascending.
+fn sort(pairs: &mut [Polished]) {
+    pairs.sort_by(|a, b| {
+        b.lambda
+            .re
+            .total_cmp(&a.lambda.re)
+            .then(a.lambda.im.total_cmp(&b.lambda.im))
+    });
+}
+
+/// The rightmost `k` by shift-invert Arnoldi, certified by the count (module notes).
+fn rightmost(
+    p: &Pencil,
+    friction: &[f64],
+    model: &TwoLayerModel,
+    k: usize,
+    cancel: Option<&Cancel>,
+) -> Result<Found> {
+    let bound = growth_bound(friction, model);
+    let top = lip_band_top(model);
+    let steps = (2 * k + 24).min(2 * p.dim);
+    // Pass 1: shifts on the right edge across the lip's band.
+    let ladder: Vec<C64> = (0..4)
+        .map(|j| C64::new(bound + 1.0, top * j as f64 / 3.0))
+        .collect();
+    let mut pairs = Vec::new();
+    harvest(p, &ladder, steps, k, &mut pairs, cancel)?;
+    // Pass 2: shifts just right of the k-th found, at the frequencies of the found ones:
+    // what decides the k-th place lies near that line.
+    if let Some(kth) = pairs.get(k.min(pairs.len()).saturating_sub(1)) {
+        let re = kth.lambda.re + 0.05 * (bound - kth.lambda.re).abs() + 1.0;
+        let mut shifts: Vec<C64> = Vec::new();
+        for q in pairs.iter().take(k) {
+            if shifts
+                .iter()
+                .all(|s| (s.im - q.lambda.im).abs() > 0.05 * top)
+            {
+                shifts.push(C64::new(re, q.lambda.im));
+            }
+        }
+        harvest(p, &shifts, steps, k, &mut pairs, cancel)?;
+    }
+    let k = k.min(pairs.len());
+    let mut certified = false;
+    if k > 0 {
+        let line = count::line_left_of(&pairs, k);
+        let right = pairs
+            .iter()
+            .filter(|q| q.lambda.re > line)
+            .map(weight)
+            .sum::<usize>();
+        let counted = count::right_of(p, line, bound, cancel)?;
+        certified = counted == Some(right);
+    }
+    Ok(Found {
+        pairs,
+        solver: Solver::ShiftInvert,
+        certified,
+        sweeps: 0,
+    })
+}
+
+/// Run Arnoldi about each shift and polish the most promising Ritz values into `pairs`
+/// (kept in reporting order): the `k + 8` rightmost not yet known.
+fn harvest(
+    p: &Pencil,
+    shifts: &[C64],
+    steps: usize,
+    k: usize,
+    pairs: &mut Vec<Polished>,
+    cancel: Option<&Cancel>,
+) -> Result<()> {
+    let mut raw: Vec<(C64, Vec<C64>)> = Vec::new();
+    for &s in shifts {
+        raw.extend(arnoldi::ritz(p, s, steps, cancel)?);
+    }
+    raw.retain(|(l, _)| l.re.is_finite() && l.im.is_finite() && l.im >= -1e-9 * l.norm());
+    raw.sort_by(|a, b| b.0.re.total_cmp(&a.0.re));
+    let mut tried = 0;
+    for (l, z) in raw {
+        if tried >= k + 8 {
+            break;
+        }
+        let known = pairs
+            .iter()
+            .any(|q| (q.lambda - l).norm() <= 1e-6 * l.norm());
+        if !known {
+            tried += 1;
+            add_pair(p, pairs, l, z)?;
+        }
+    }
+    sort(pairs);
+    Ok(())
+}
+
+/// Eigenvalues a reported pair stands for (2 for a conjugate pair, 1 for a real one).
+fn weight(p: &Polished) -> usize {
+    if p.lambda.im == 0.0 {
+        1
+    } else {
+        2
+    }
+}
+
+/// Polish a Ritz pair and keep it if it converged and is new.
+fn add_pair(p: &Pencil, pairs: &mut Vec<Polished>, l: C64, z: Vec<C64>) -> Result<()> {
+    let pair = arnoldi::refine(p, l, z, POLISHED, 10)?;
+    if pair.backward > POLISHED {
+        return Ok(());
+    }
+    let mut lambda = conj_up(pair.lambda);
+    if lambda.im.abs() <= 1e-10 * lambda.norm() {
+        lambda.im = 0.0;
+    }
+    // A first-order bound: backward error times the pencil's scale over |dP/dlambda|.
+    let bound = count::error_estimate(p, lambda, &pair.z, pair.backward);
+    // The same eigenvalue found twice (from two shifts, or polished from two Ritz values).
+    if !(bound <= 1e-7 * lambda.norm().max(1.0)) {
+        return Ok(()); // too ill-conditioned to place from here: the dense solver will
+    }
+    let same = |q: &Polished| (q.lambda - lambda).norm() <= 1e-7 * lambda.norm();
+    if pairs.iter().any(same) {
+        return Ok(());
+    }
+    pairs.push(Polished {
+        lambda,
+        z: pair.z,
+        bound,
+    });
+    Ok(())
+}
+
+/// No eigenvalue has a larger real part (module notes): `max_i (-mu'_i N_i)^+ / m_l,i`.
+fn growth_bound(friction: &[f64], model: &TwoLayerModel) -> f64 {
+    friction
+        .iter()
+        .zip(&model.lip_mass)
+        .fold(0.0_f64, |b, (&f, &m)| b.max(-f / m))
+}
+
+/// The top of the lip's band (rad/s): its largest diagonal stiffness over its mass.
+fn lip_band_top(model: &TwoLayerModel) -> f64 {
+    (0..model.n)
+        .map(|i| (model.tie_k[i] + 2.0 * model.kc * model.degree(i)) / model.lip_mass[i])
+        .fold(0.0_f64, f64::max)
+        .sqrt()
+}
