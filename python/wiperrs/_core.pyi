@@ -427,6 +427,9 @@ class StabilityOutput:
     def shapes(self) -> NDArray[np.complex128] | None:
         """Mode shapes, modes x nodes (largest component 1), or None."""
     @property
+    def body_shapes(self) -> NDArray[np.complex128] | None:
+        """The two-layer blade's body part of each mode (scaled with the lip's), or None."""
+    @property
     def steady_state(self) -> NDArray[np.float64]:
         """Steady-sliding displacement per node (m)."""
     @property
@@ -446,7 +449,7 @@ class StabilityOutput:
         """Slip speed below which the law is regularised (m/s)."""
     @property
     def solver(self) -> str:
-        """"aberth" or "dense"."""
+        """"aberth", "dense" or "shift-invert"."""
     @property
     def certified(self) -> bool:
         """Whether the reported eigenvalues are certified."""
@@ -461,8 +464,11 @@ def sliding_stability(
     normal_force: NDArray[np.float64],
     modes: int | None = None,
     shapes: bool = True,
+    body: BodySpec | None = None,
+    support: tuple[float, float] | None = None,
 ) -> StabilityOutput:
-    """The linear stability of steady sliding (GIL released, Ctrl-C stops it)."""
+    """The linear stability of steady sliding (GIL released, Ctrl-C stops it); with a body
+    and its support, of the two-layer blade."""
 
 def sliding_stability_many(
     *,
@@ -474,8 +480,11 @@ def sliding_stability_many(
     normal_force: NDArray[np.float64],
     modes: int,
     n_threads: int | None = None,
+    bodies: list[BodySpec | None] | None = None,
+    supports: list[tuple[float, float] | None] | None = None,
 ) -> list[StabilityOutput | tuple[str, str]]:
-    """Many analyses in parallel; each case gives its result or its own error."""
+    """Many analyses in parallel; each case gives its result or its own error. ``bodies``
+    and ``supports`` (1 or one per case, together): each case's body (None: the chain)."""
 
 def sliding_sensitivity(
     *,

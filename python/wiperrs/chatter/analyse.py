@@ -8,8 +8,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .._common.checks import array1, chain_only, finite, integer_at_least, positive
+from .._common.checks import array1, finite, integer_at_least, positive
 from .._common.types import FloatArray
+from ..dynamics.body import Body, check_body, check_support
 from ..dynamics.friction import check_law
 from ..dynamics.lip import Lip
 from ..errors import InputError
@@ -45,9 +46,26 @@ def _node_length(node_length: float | None, r: FloatArray) -> float:
     return float((r[-1] - r[0]) / (r.size - 1))
 
 
+def body_args(body: object, support: object, n: int,
+              ds: float) -> tuple[Body | None, tuple[float, float] | None]:
+    """The body and its support, checked: a support is required with a body (where forces
+    rather than a design are given) and refused without one."""
+    b = check_body(body)
+    if b is None:
+        if support is not None:
+            raise InputError("support is only for an analysis with a body (body = None)")
+        return None, None
+    if support is None:
+        raise InputError("support = None is invalid with a body: give where the arm holds it, "
+                         "(s_start, s_end) in m along the blade from the heel (for a design: "
+                         "design.support())")
+    return b, check_support(support, max(ds * (n - 1), ds))
+
+
 def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, lip: Lip,
                    friction: FrictionLaw, node_length: float | None = None,
-                   modes: int | None = None) -> Stability:
+                   modes: int | None = None, body: Body | None = None,
+                   support: tuple[float, float] | None = None) -> Stability:
     """The stability of steady sliding for any normal-force distribution.
 
     Parameters
@@ -66,6 +84,13 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
         Blade length per node (m); required for one node, else the spacing of ``radius``.
     modes
         ``None``: every eigenvalue; ``k``: the ``k`` rightmost only (the fast path).
+    body, support
+        A :class:`~wiperrs.Body` carrying the lip (``None``: the paper's chain) and where the
+        arm holds it, ``(s_start, s_end)`` in m along the blade from the heel (required with
+        a body). With a body the analysis is of the two-layer blade: ``lip`` is the lip tip
+        on its hinge (:meth:`wiperrs.Lip.reference`), the eigenvalues are those of both
+        layers (4 per node; every one by a dense solve up to 320 nodes), the mode shapes the
+        lip's part, ``node_damping`` the lip's tie damping with friction.
 
     Examples
     --------
@@ -83,19 +108,23 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
     w = finite("omega", omega)
     ds = _node_length(node_length, r)
     k = _modes(modes)
+    b, extent = body_args(body, support, r.size, ds)
     out = _core.sliding_stability(lip=lip._spec(), friction=law._spec(), node_length=ds,
-                                  radius=r, omega=w, normal_force=n, modes=k, shapes=True)
+                                  radius=r, omega=w, normal_force=n, modes=k, shapes=True,
+                                  body=None if b is None else b._spec(), support=extent)
     return from_core(out, omega=w, complete=k is None)
 
 
 def analyse(design: Design, *, contact: Contact | None = None, omega: float | None = None,
             modes: int | None = None) -> Stability:
-    """The stability of steady sliding of a design's lip chain on its contact distribution.
+    """The stability of steady sliding of a design's blade on its contact distribution: the
+    paper's chain, or with :attr:`wiperrs.Design.body` the two-layer blade held over
+    :meth:`wiperrs.Design.support`.
 
     Parameters
     ----------
     design
-        The design (blade, screen, load, lip, friction, omega).
+        The design (blade, screen, load, lip, body, friction, omega).
     contact
         Its contact solution (solved here if not given).
     omega
@@ -115,12 +144,13 @@ def analyse(design: Design, *, contact: Contact | None = None, omega: float | No
 
     if not isinstance(design, Design):
         raise InputError(f"design must be a wiperrs.Design, got {type(design).__name__}")
-    chain_only(design, "chatter.analyse")
     c = contact if contact is not None else solve_contact(design.blade, design.screen,
                                                           design.load, design.attachment)
     if c.force.size != design.blade.n_nodes:
         raise InputError(f"contact has {c.force.size} nodes, the design's blade "
                          f"{design.blade.n_nodes}")
     w = design.omega if omega is None else omega
+    body = design.body
     return analyse_forces(c.force, design.blade.radius, w, lip=design.lip,
-                          friction=design.friction, node_length=design.blade.ds, modes=modes)
+                          friction=design.friction, node_length=design.blade.ds, modes=modes,
+                          body=body, support=None if body is None else design.support())

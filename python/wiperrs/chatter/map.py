@@ -53,13 +53,20 @@ def map_batch(base: Design, overrides: Sequence[Mapping[str, Any]], modes: int,
         by_nodes.setdefault(item[1].blade.n_nodes, []).append(item)
     for group in by_nodes.values():
         designs = [d for _, d, _ in group]
+        bodies = [d.body for d in designs]
+        with_body: dict[str, Any] = {}
+        if any(b is not None for b in bodies):
+            with_body = {"bodies": [None if b is None else b._spec() for b in bodies],
+                         "supports": [None if d.body is None else d.support()
+                                      for d in designs]}
         outs = _core.sliding_stability_many(
             lips=[d.lip._spec() for d in designs],
             frictions=[d.friction._spec() for d in designs],
             node_lengths=np.array([d.blade.ds for d in designs]),
             radius=np.stack([d.blade.radius for d in designs]),
             omegas=np.array([float(d.omega) for d in designs]),
-            normal_force=np.stack([f for _, _, f in group]), modes=modes, n_threads=n_threads)
+            normal_force=np.stack([f for _, _, f in group]), modes=modes, n_threads=n_threads,
+            **with_body)
         for (i, _, _), out in zip(group, outs, strict=True):
             if isinstance(out, tuple):
                 rows[i]["error"] = f"{out[0]}: {out[1]}"
@@ -132,7 +139,6 @@ def map(base: Design, grid: Mapping[str, Sequence[Any]], *, modes: int = 6,
 
     if not isinstance(base, Design):
         raise InputError(f"base must be a wiperrs.Design, got {type(base).__name__}")
-    checks.chain_only(base, "chatter.map")
     if not isinstance(grid, Mapping):
         raise InputError(f"grid must be a mapping of parameter name to values, got "
                          f"{type(grid).__name__}")

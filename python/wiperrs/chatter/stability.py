@@ -35,7 +35,10 @@ class Stability:
         ``-sigma / |lambda|`` (negative when unstable).
     mode_shapes
         Complex displacement shape of each mode along the blade, modes × nodes (largest
-        component 1); ``None`` when not asked for.
+        component 1); ``None`` when not asked for. With a body, the lip's part.
+    body_mode_shapes
+        With a body (the two-layer blade), the body's part of each mode, scaled with the
+        lip's; ``None`` for the paper's chain.
     steady_state
         The steady sliding deflection ``x*`` of each node (m): ``K x* = mu(V_i) N_i``.
     friction_slope
@@ -55,7 +58,9 @@ class Stability:
         Whether the reported eigenvalues are proven: complete, each within its
         ``error_bound`` (1/s), and none unreported to the right of them.
     solver
-        ``"aberth"`` (the O(n²) certified iteration) or ``"dense"`` (its fallback).
+        ``"aberth"`` (the chain's O(n²) certified iteration), ``"shift-invert"`` (the two-layer
+        blade's rightmost modes, certified by an argument-principle count) or ``"dense"``
+        (every eigenvalue of the two-layer blade, or either's fallback).
     error_bound
         A true eigenvalue lies within this distance of each reported one (1/s; NaN from the
         dense solver).
@@ -78,6 +83,7 @@ class Stability:
     error_bound: FloatArray = field(repr=False)
     warnings: tuple[str, ...] = ()
     complete: bool = field(default=False, repr=False)
+    body_mode_shapes: NDArray[np.complex128] | None = field(default=None, repr=False)
 
     @property
     def max_growth_rate(self) -> float:
@@ -167,4 +173,4 @@ def from_core(out: Any, *, omega: float, complete: bool) -> Stability:
         negative_damping_nodes=np.asarray(out.negative_damping, dtype=bool),
         regularised_nodes=regularised, omega=float(omega), certified=bool(out.certified),
         solver=str(out.solver), error_bound=np.asarray(out.error_bound), warnings=tuple(notes),
-        complete=complete)
+        complete=complete, body_mode_shapes=out.body_shapes)

@@ -131,11 +131,10 @@ def through_wipe(design: Design, surface: Surface, pattern: WipePattern, *,
     stroke (default :data:`DEFAULT_ANGLES`): each then stands for the same share of the
     wipe, and they gather near the reversals, where |omega| changes fast.
     """
-    from .._common.checks import chain_only, integer_at_least
+    from .._common.checks import integer_at_least
     from ..wipe.arc import contact_through_arc
     from ..wipe.pattern import WipePattern
 
-    chain_only(design, "chatter.through_wipe")
     if not isinstance(pattern, WipePattern):
         raise InputError(f"pattern must be a wiperrs.WipePattern, got {type(pattern).__name__}")
     k = integer_at_least("modes", modes, 1)
@@ -153,7 +152,9 @@ def through_wipe(design: Design, surface: Surface, pattern: WipePattern, *,
     outs = _core.sliding_stability_many(
         lips=[design.lip._spec()], frictions=[design.friction._spec()],
         node_lengths=np.array([b.ds]), radius=np.tile(b.radius, (cases.shape[0], 1)),
-        omegas=omega.ravel(), normal_force=np.ascontiguousarray(cases), modes=k)
+        omegas=omega.ravel(), normal_force=np.ascontiguousarray(cases), modes=k,
+        bodies=None if design.body is None else [design.body._spec()],
+        supports=None if design.body is None else [design.support()])
     growth = np.full((2 * theta.size, k), np.nan)
     freq = np.full((2 * theta.size, k), np.nan)
     for i, out in enumerate(outs):

@@ -15,6 +15,7 @@ import numpy as np
 
 from .._common.types import FloatArray
 from ..chatter.analyse import analyse_forces
+from ..dynamics.body import Body
 from ..dynamics.friction import FrictionLaw
 from ..dynamics.lip import Lip
 from ..errors import InputError
@@ -42,6 +43,8 @@ class Case:
     lip: Lip
     friction: FrictionLaw
     contact: Any  # the Contact handed to a user callable (built only when one is used)
+    body: Body | None = None  # the body carrying the lip (None: the paper's chain)
+    support: tuple[float, float] | None = None  # where the arm holds it (m from the heel)
 
 
 def cv_squared(q: FloatArray) -> tuple[float, FloatArray]:
@@ -85,8 +88,10 @@ def max_growth(case: Case) -> tuple[float, FloatArray]:
     """
     st = analyse_forces(case.force, case.radius, case.omega, lip=case.lip,
                         friction=case.friction, node_length=float(case.tributary.max()),
-                        modes=GROWTH_MODES)
+                        modes=GROWTH_MODES, body=case.body, support=case.support)
     assert st.mode_shapes is not None
+    if case.body is not None:
+        return float(st.growth_rate[0]), _two_layer_growth_gradient(case, st)
     lam = complex(st.growth_rate[0], 2.0 * np.pi * st.frequency[0])
     v = st.mode_shapes[0]
     ds = float(case.tributary.max())
@@ -101,6 +106,44 @@ def max_growth(case: Case) -> tuple[float, FloatArray]:
     denom = 2.0 * lam * mass * np.dot(v, v) + np.dot(v, damp_v)
     dlam = -lam * slope * v * v / denom
     return float(st.growth_rate[0]), np.asarray(dlam.real, dtype=np.float64)
+
+
+def support_shares(n: int, ds: float, support: tuple[float, float]) -> FloatArray:
+    """The arm's share of each node: the fraction of the connector ``support`` its cell
+    (``ds`` wide, cut to the blade) covers (the issue's discretisation, as the core's)."""
+    if n == 1:
+        return np.ones(1)
+    s = np.arange(n) * ds
+    length = ds * (n - 1)
+    lo = np.maximum(np.maximum(s - 0.5 * ds, 0.0), support[0])
+    hi = np.minimum(np.minimum(s + 0.5 * ds, length), min(support[1], length))
+    return np.asarray(np.maximum(hi - lo, 0.0) / (min(support[1], length) - support[0]))
+
+
+def _two_layer_growth_gradient(case: Case, st: Any) -> FloatArray:
+    """``d growth / d N_i`` of the two-layer blade's rightmost mode: as the chain's, with
+    ``z = (x, y)`` both layers' shape and ``M, C`` of both layers (trapezoid weights ``w``)."""
+    assert case.body is not None and case.support is not None
+    assert st.body_mode_shapes is not None
+    lam = complex(st.growth_rate[0], 2.0 * np.pi * st.frequency[0])
+    x, y = st.mode_shapes[0], st.body_mode_shapes[0]
+    w = case.tributary
+    ds = float(w.max())
+    a = support_shares(w.size, ds, case.support)
+    b, lip = case.body, case.lip
+    lap_x = np.empty_like(x)
+    lap_x[1:-1] = 2.0 * x[1:-1] - x[:-2] - x[2:]
+    lap_x[0], lap_x[-1] = x[0] - x[1], x[-1] - x[-2]
+    if x.size == 1:
+        lap_x[0] = 0.0
+    slope = np.asarray(case.friction.slope(case.speed))
+    tie_c = lip.damping * w
+    z_m = np.dot(lip.mass * w * x, x) + np.dot((b.mass * w + b.arm_mass * a) * y, y)
+    z_c = (np.dot((tie_c + slope * case.force) * x, x)
+           + lip.coupling_damping / ds * np.dot(lap_x, x) - 2.0 * np.dot(tie_c * x, y)
+           + np.dot((b.damping * w + b.support_damping * a + tie_c) * y, y))
+    dlam = -lam * slope * x * x / (2.0 * lam * z_m + z_c)
+    return np.asarray(dlam.real, dtype=np.float64)
 
 
 NAMED: dict[str, Callable[[Case], tuple[float, FloatArray]]] = {

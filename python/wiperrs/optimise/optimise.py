@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .._common.checks import chain_only, in_range, integer_at_least
+from .._common.checks import in_range, integer_at_least
 from .._common.types import FloatArray
 from ..contact.solve import Contact, solve_contact_many
 from ..contact.surface import Surface
@@ -159,8 +159,6 @@ def optimise_blade(
     vector = design_vector(base.blade, base.load, base.attachment, names, knots, bounds)
     needs_contact = any(n not in ("uniform-pressure", "uniform-friction", "min-growth")
                         for n, _, _ in goal.terms)
-    if any(n == "min-growth" for n, _, _ in goal.terms):
-        chain_only(base, "optimise_blade's min-growth objective")
     problem = Problem(base, vector, specs, goal, needs_contact)
     screen_list = [s.screen for s in specs]
     before = solve_contact_many(base.blade, screen_list, base.load, base.attachment)
@@ -206,7 +204,8 @@ def _base_evaluation(problem: Problem, before: Any) -> FloatArray:
                     tributary=problem._trib, speed=problem._speeds[k], radius=base.blade.radius,
                     omega=problem.specs[k].omega, lip=base.lip, friction=base.friction,
                     contact=_row(before, k, problem.specs[k].screen)
-                    if problem.needs_contact else None)
+                    if problem.needs_contact else None, body=base.body,
+                    support=None if base.body is None else base.support())
         internal.append(problem.objective(case)[0])
         shown.append(problem.objective.report(case))
         floors.append(min(0.0, smooth_min(-(before.deflection[k] + before.initial_gap[k])

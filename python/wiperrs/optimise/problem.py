@@ -20,6 +20,7 @@ from ..contact.screen import Screen
 from ..contact.solve import Contact, check_resolution, core_ei
 from ..contact.surface import Surface
 from ..design import Design
+from ..dynamics.body import support_extent
 from ..errors import InputError
 from ..wipe.pattern import WipePattern
 from .objectives import Case, Objective
@@ -176,7 +177,11 @@ class Problem:
             case = Case(force=force, pressure=solved[1], tributary=self._trib,
                         speed=self._speeds[k], radius=self.base.blade.radius,
                         omega=self.specs[k].omega, lip=self.base.lip,
-                        friction=self.base.friction, contact=self.contact(state, k, solved))
+                        friction=self.base.friction, contact=self.contact(state, k, solved),
+                        body=self.base.body,
+                        # The connector follows the attachment being varied.
+                        support=None if self.base.body is None
+                        else support_extent(self.base.blade, state.attachment))
             value, dj_dn = self.objective(case)
             if not np.isfinite(value) or not np.all(np.isfinite(dj_dn)):
                 raise InputError(f"the objective is not finite on case {self.specs[k].label}: "

@@ -39,8 +39,9 @@ pub use dynamics::integrate::{
     DEFAULT_MAX_STEPS, MAX_STEPS_LIMIT,
 };
 pub use dynamics::modes::{
-    analyse, analyse_each, analyse_many, analyse_two_layer, analyse_with, find_onset, sensitivity,
-    Mode, ModesOptions, Onset, Sensitivity, Sliding, SlidingCase, Solver, Stability, Which,
+    analyse, analyse_each, analyse_each_on_bodies, analyse_many, analyse_two_layer, analyse_with,
+    find_onset, sensitivity, Mode, ModesOptions, Onset, Sensitivity, Sliding, SlidingCase, Solver,
+    Stability, Which,
 };
 pub use dynamics::stability::StabilityLimit;
 pub use dynamics::two_layer::{ModalBody, TwoLayer};

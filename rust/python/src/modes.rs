@@ -8,7 +8,7 @@ use wiperrs_core::{ModesOptions, Sliding, SlidingCase, Solver, Stability, Which}
 
 use crate::convert::{slice1, slice2};
 use crate::errors::{input_error, run_cancellable, run_detached};
-use crate::specs::{FrictionSpec, LipSpec};
+use crate::specs::{body_of, BodySpec, FrictionSpec, LipSpec};
 
 /// One analysis, as NumPy arrays (modes sorted by growth rate, descending).
 #[pyclass(frozen, module = "wiperrs._core", get_all)]
@@ -23,6 +23,9 @@ pub struct StabilityOutput {
     error_bound: Py<PyArray1<f64>>,
     /// Mode shapes, modes x nodes (complex, largest component 1), or None.
     shapes: Option<Py<PyArray2<Complex64>>>,
+    /// The two-layer blade's body part of each mode, scaled with the lip's; None for the
+    /// chain or without shapes.
+    body_shapes: Option<Py<PyArray2<Complex64>>>,
     /// Steady-sliding displacement per node (m).
     steady_state: Py<PyArray1<f64>>,
     /// Friction slope mu'(V_i) per node (s/m).
@@ -35,7 +38,7 @@ pub struct StabilityOutput {
     regularised: Py<PyArray1<bool>>,
     /// Slip speed below which the law is regularised (m/s).
     regularised_below: f64,
-    /// "aberth" or "dense".
+    /// "aberth", "dense" or "shift-invert" (the two-layer blade's).
     solver: &'static str,
     /// Whether the reported eigenvalues are certified.
     certified: bool,
@@ -49,20 +52,29 @@ fn output(py: Python<'_>, s: Stability, shapes: bool) -> PyResult<StabilityOutpu
     let freq = col(|m| m.frequency);
     let zeta = col(|m| m.damping_ratio);
     let bound = col(|m| m.error_bound);
-    let shapes = if shapes && s.modes.iter().all(|m| m.shape_re.len() == n) {
+    let table = |re: fn(&wiperrs_core::Mode) -> &Vec<f64>,
+                 im: fn(&wiperrs_core::Mode) -> &Vec<f64>|
+     -> PyResult<Option<Py<PyArray2<Complex64>>>> {
+        if !(shapes && k > 0 && s.modes.iter().all(|m| re(m).len() == n)) {
+            return Ok(None);
+        }
         let data: Vec<Complex64> = s
             .modes
             .iter()
-            .flat_map(|m| {
-                m.shape_re
-                    .iter()
-                    .zip(&m.shape_im)
-                    .map(|(&re, &im)| Complex64::new(re, im))
-            })
+            .flat_map(|m| re(m).iter().zip(im(m)).map(|(&a, &b)| Complex64::new(a, b)))
             .collect();
-        Some(data.into_pyarray(py).reshape([k, n])?.unbind())
+        Ok(Some(data.into_pyarray(py).reshape([k, n])?.unbind()))
+    };
+    let body_shapes = table(|m| &m.body_shape_re, |m| &m.body_shape_im)?;
+    let shapes = if shapes && k == 0 {
+        Some(
+            Vec::<Complex64>::new()
+                .into_pyarray(py)
+                .reshape([0, n])?
+                .unbind(),
+        )
     } else {
-        None
+        table(|m| &m.shape_re, |m| &m.shape_im)?
     };
     Ok(StabilityOutput {
         growth_rate: growth.into_pyarray(py).unbind(),
@@ -70,6 +82,7 @@ fn output(py: Python<'_>, s: Stability, shapes: bool) -> PyResult<StabilityOutpu
         damping_ratio: zeta.into_pyarray(py).unbind(),
         error_bound: bound.into_pyarray(py).unbind(),
         shapes,
+        body_shapes,
         steady_state: s.steady_state.into_pyarray(py).unbind(),
         friction_slope: s.friction_slope.into_pyarray(py).unbind(),
         node_damping: s.node_damping.into_pyarray(py).unbind(),
@@ -79,6 +92,7 @@ fn output(py: Python<'_>, s: Stability, shapes: bool) -> PyResult<StabilityOutpu
         solver: match s.solver {
             Solver::Aberth => "aberth",
             Solver::Dense => "dense",
+            Solver::ShiftInvert => "shift-invert",
         },
         certified: s.certified,
     })
@@ -113,10 +127,11 @@ fn which(modes: Option<usize>) -> PyResult<Which> {
     }
 }
 
-/// The linear stability of steady sliding for one force distribution and speed.
+/// The linear stability of steady sliding for one force distribution and speed; with a
+/// body (and its support, the connector's extent in m from the heel), of the two-layer blade.
 #[pyfunction]
 #[pyo3(signature = (*, lip, friction, node_length, radius, omega, normal_force, modes=None,
-    shapes=true))]
+    shapes=true, body=None, support=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sliding_stability(
     py: Python<'_>,
@@ -128,14 +143,18 @@ pub fn sliding_stability(
     normal_force: PyReadonlyArray1<'_, f64>,
     modes: Option<usize>,
     shapes: bool,
+    body: Option<PyRef<'_, BodySpec>>,
+    support: Option<(f64, f64)>,
 ) -> PyResult<StabilityOutput> {
     let problem = sliding(&lip, &friction, node_length, &radius, omega, &normal_force)?;
+    let body = body_of(body.as_deref(), support)?;
     let options = ModesOptions {
         which: which(modes)?,
         shapes,
     };
-    let s = run_cancellable(py, |cancel| {
-        wiperrs_core::analyse(&problem, &options, Some(cancel))
+    let s = run_cancellable(py, |cancel| match &body {
+        Some(b) => wiperrs_core::analyse_two_layer(&problem, b, &options, Some(cancel)),
+        None => wiperrs_core::analyse(&problem, &options, Some(cancel)),
     })?;
     output(py, s, shapes)
 }
@@ -154,7 +173,7 @@ pub enum CaseOutput {
 /// its StabilityOutput (without shapes) or its own error `(class name, message)`.
 #[pyfunction]
 #[pyo3(signature = (*, lips, frictions, node_lengths, radius, omegas, normal_force, modes,
-    n_threads=None))]
+    n_threads=None, bodies=None, supports=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sliding_stability_many(
     py: Python<'_>,
@@ -166,6 +185,8 @@ pub fn sliding_stability_many(
     normal_force: PyReadonlyArray2<'_, f64>,
     modes: usize,
     n_threads: Option<usize>,
+    bodies: Option<Vec<Option<PyRef<'_, BodySpec>>>>,
+    supports: Option<Vec<Option<(f64, f64)>>>,
 ) -> PyResult<Vec<CaseOutput>> {
     let (r, m, n) = slice2(&radius, "radius")?;
     let (f, fm, fname) = slice2(&normal_force, "normal_force")?;
@@ -203,8 +224,12 @@ pub fn sliding_stability_many(
         which: which(Some(modes))?,
         shapes: false,
     };
-    let results = run_cancellable(py, |cancel| {
-        wiperrs_core::analyse_each(&cases, &options, n_threads, Some(cancel))
+    let bodies = case_bodies(bodies, supports, m)?;
+    let results = run_cancellable(py, |cancel| match &bodies {
+        Some(b) => {
+            wiperrs_core::analyse_each_on_bodies(&cases, b, &options, n_threads, Some(cancel))
+        }
+        None => wiperrs_core::analyse_each(&cases, &options, n_threads, Some(cancel)),
     })?;
     results
         .into_iter()
@@ -217,6 +242,38 @@ pub fn sliding_stability_many(
             }
         })
         .collect()
+}
+
+/// Each case's body (`None` for the chain) of optional body specs and supports (1 or `m`
+/// each, the same length); `None` when no case has a body.
+#[allow(clippy::type_complexity)]
+fn case_bodies(
+    bodies: Option<Vec<Option<PyRef<'_, BodySpec>>>>,
+    supports: Option<Vec<Option<(f64, f64)>>>,
+    m: usize,
+) -> PyResult<Option<Vec<Option<wiperrs_core::Body>>>> {
+    let (bodies, supports) = match (bodies, supports) {
+        (None, None) => return Ok(None),
+        (Some(b), Some(s)) => (b, s),
+        _ => {
+            return Err(input_error(
+                "bodies and supports go together: give both (one per case, or one for all)",
+            ))
+        }
+    };
+    if bodies.len() != supports.len() || !(bodies.len() == 1 || bodies.len() == m) {
+        return Err(input_error(format!(
+            "bodies has {} entries and supports {}: expected the same, 1 or {m} (the cases)",
+            bodies.len(),
+            supports.len()
+        )));
+    }
+    let out = bodies
+        .iter()
+        .zip(&supports)
+        .map(|(b, s)| body_of(b.as_deref(), *s))
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok(Some(out))
 }
 
 /// Sensitivities of the rightmost eigenvalue: (growth_rate, frequency, d growth / d N_i,

@@ -35,7 +35,7 @@ mod qep;
 mod sensitivity;
 mod two_layer;
 
-pub use batch::{analyse_each, analyse_many, SlidingCase};
+pub use batch::{analyse_each, analyse_each_on_bodies, analyse_many, SlidingCase};
 pub use onset::{find_onset, Onset};
 pub use sensitivity::{sensitivity, Sensitivity};
 pub use two_layer::{analyse_two_layer, DENSE_MAX_NODES as TWO_LAYER_DENSE_MAX_NODES};
@@ -121,6 +121,12 @@ pub struct Mode {
     pub shape_re: Vec<f64>,
     /// Imaginary part of the mode shape.
     pub shape_im: Vec<f64>,
+    /// The two-layer blade's body part of the mode (displacement per node, scaled with the
+    /// lip's shape: the same factor makes the lip's largest component 1); empty for the
+    /// chain or without shapes.
+    pub body_shape_re: Vec<f64>,
+    /// Imaginary part of the body's shape.
+    pub body_shape_im: Vec<f64>,
 }
 
 /// Which solver produced the eigenvalues.
@@ -396,6 +402,8 @@ pub fn analyse_with(
             error_bound: eig.radius[i],
             shape_re,
             shape_im,
+            body_shape_re: Vec::new(),
+            body_shape_im: Vec::new(),
         });
     }
     let c = lin.chain.c;

@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use super::{analyse, ModesOptions, Sliding, Stability};
 use crate::cancel::Cancel;
+use crate::dynamics::body::Body;
 use crate::dynamics::chain::LipParams;
 use crate::dynamics::friction::FrictionLaw;
 use crate::error::{Error, Result};
@@ -86,6 +87,43 @@ pub fn analyse_each(
         cases
             .par_iter()
             .map(|case| analyse(&case.as_sliding(), options, cancel))
+            .collect()
+    };
+    let results = parallel::with_threads(threads, run)?;
+    if let Some(Err(e @ Error::Cancelled { .. })) = results
+        .iter()
+        .find(|r| matches!(r, Err(Error::Cancelled { .. })))
+    {
+        return Err(e.clone());
+    }
+    Ok(results)
+}
+
+/// As [`analyse_each`], each case on its body (`bodies` holds one for every case, or one for
+/// all; `None` is the chain): [`super::analyse_two_layer`] where a case has a body, so a
+/// batch without bodies gives exactly [`analyse_each`]'s results.
+pub fn analyse_each_on_bodies(
+    cases: &[SlidingCase],
+    bodies: &[Option<Body>],
+    options: &ModesOptions,
+    threads: Option<usize>,
+    cancel: Option<&Cancel>,
+) -> Result<Vec<Result<Stability>>> {
+    if !(bodies.len() == 1 || bodies.len() == cases.len()) {
+        return Err(Error::LengthMismatch {
+            name: "bodies",
+            got: bodies.len(),
+            expected: cases.len(),
+        });
+    }
+    let body = |k: usize| bodies[k.min(bodies.len() - 1)].as_ref();
+    let run = || -> Vec<Result<Stability>> {
+        (0..cases.len())
+            .into_par_iter()
+            .map(|k| match body(k) {
+                Some(b) => super::analyse_two_layer(&cases[k].as_sliding(), b, options, cancel),
+                None => analyse(&cases[k].as_sliding(), options, cancel),
+            })
             .collect()
     };
     let results = parallel::with_threads(threads, run)?;

@@ -103,16 +103,25 @@ pub fn analyse_two_layer(
 /// One reported mode of a polished pair.
 fn mode(p: &Polished, shapes: bool) -> Mode {
     let z = p.lambda;
-    let (shape_re, shape_im) = if shapes {
-        let mut x: Vec<C64> = p.z.iter().step_by(2).copied().collect();
-        normalise_max(&mut x);
+    let parts = |v: &[C64]| -> (Vec<f64>, Vec<f64>) {
         (
-            x.iter().map(|c| c.re).collect(),
-            x.iter().map(|c| c.im).collect(),
+            v.iter().map(|c| c.re).collect(),
+            v.iter().map(|c| c.im).collect(),
         )
-    } else {
-        (Vec::new(), Vec::new())
     };
+    let (mut lip, mut body) = (Vec::new(), Vec::new());
+    if shapes {
+        lip = p.z.iter().step_by(2).copied().collect();
+        let before = lip.iter().copied().find(|c| c.norm() > 0.0);
+        normalise_max(&mut lip);
+        // The factor normalise_max applied (1 / its pivot), from the first nonzero entry.
+        let scale = match (before, lip.iter().copied().find(|c| c.norm() > 0.0)) {
+            (Some(b), Some(a)) => a / b,
+            _ => C64::new(1.0, 0.0),
+        };
+        body = p.z.iter().skip(1).step_by(2).map(|c| c * scale).collect();
+    }
+    let ((shape_re, shape_im), (body_shape_re, body_shape_im)) = (parts(&lip), parts(&body));
     Mode {
         growth_rate: z.re,
         frequency: z.im / (2.0 * std::f64::consts::PI),
@@ -120,6 +129,8 @@ fn mode(p: &Polished, shapes: bool) -> Mode {
         error_bound: p.bound,
         shape_re,
         shape_im,
+        body_shape_re,
+        body_shape_im,
     }
 }
 
