@@ -5,8 +5,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 use nalgebra::DMatrix;
 use wiperrs_core::{
-    analyse, analyse_two_layer, Body, BodyParams, FrictionLaw, LipParams, ModesOptions, Sliding,
-    Solver, Stability, Which,
+    analyse, analyse_two_layer, simulate, Body, BodyParams, FrictionLaw, LipParams, ModesOptions,
+    NormalForce, Options, Problem, Schedule, Sliding, Solver, Stability, Which,
 };
 
 const L: f64 = 0.65;
@@ -297,4 +297,98 @@ fn a_body_held_fixed_gives_the_lip_alone() {
         "held body vs chain, rightmost 4: {:e}",
         worst_match(&two, &chain)
     );
+}
+
+/// `|a - b|` of two runs over every node and both layers at each sample.
+fn deviation(a: &wiperrs_core::Trajectory, b: &wiperrs_core::Trajectory) -> Vec<f64> {
+    (0..a.t.len())
+        .map(|j| {
+            let row = j * a.record.len()..(j + 1) * a.record.len();
+            row.map(|i| (a.x[i] - b.x[i]).powi(2) + (a.body_x[i] - b.body_x[i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect()
+}
+
+#[test]
+fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
+    let n = 40;
+    let c = Case::new(n, 1.2);
+    let mut b = body();
+    b.mode_cutoff = f64::INFINITY; // the integrator keeps every body mode, as the analysis
+    let s = c.analyse(&b, Which::Rightmost(2));
+    let (sigma, second) = (s.modes[0].growth_rate, s.modes[1].growth_rate);
+    assert!(sigma > 1000.0 && second < 0.75 * sigma, "{sigma} {second}");
+    // Steady sliding of both layers from the matrices built here: K z* = (mu N, 0).
+    let (_, _, k) = matrices(&c, &b);
+    let law = FrictionLaw::makkar_reference();
+    let mut f = nalgebra::DVector::zeros(2 * n);
+    for i in 0..n {
+        f[i] = law.mu(c.omega * c.radius[i]) * c.force[i];
+    }
+    let z = k.lu().solve(&f).unwrap();
+    let (xs, ys): (Vec<f64>, Vec<f64>) = (0..n).map(|i| (z[i], z[n + i])).unzip();
+    let xrel = xs
+        .iter()
+        .zip(&s.steady_state)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(xrel < 1e-9 * xs.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+    // Kick both layers by 1e-15 m along the rightmost mode, and follow the difference from
+    // an unkicked run: the steady state's own rounding (K is stiff: ~1e-14 m here) grows
+    // alike in both and cancels, and the difference stays below 1e-6 m.
+    // The mode itself, both layers: x(0) = Re v, x'(0) = Re(lambda v) of x = Re(e^(lambda t) v).
+    let m0 = &s.modes[0];
+    let lam = (m0.growth_rate, 2.0 * std::f64::consts::PI * m0.frequency);
+    let start = |re: &[f64], im: &[f64], at: &[f64]| -> (Vec<f64>, Vec<f64>) {
+        let x = (0..n).map(|i| at[i] + 1e-15 * re[i]).collect();
+        let v = (0..n)
+            .map(|i| 1e-15 * (lam.0 * re[i] - lam.1 * im[i]))
+            .collect();
+        (x, v)
+    };
+    let (x0, v0) = start(&m0.shape_re, &m0.shape_im, &xs);
+    let (y0, w0) = start(&m0.body_shape_re, &m0.body_shape_im, &ys);
+    let mut problem = Problem {
+        lip: c.lip,
+        node_length: c.ds,
+        friction: law,
+        radius: c.radius.clone(),
+        normal_force: NormalForce::Constant(c.force.clone()),
+        omega: Schedule::Constant(c.omega),
+        x0,
+        v0,
+        body: Some(b),
+        body_x0: y0,
+        body_v0: w0,
+    };
+    let o = Options::rk4(0.016, 1e-6, 1e6);
+    let tr = simulate(&problem, &o).unwrap();
+    problem.x0 = xs.clone();
+    problem.v0 = vec![0.0; n];
+    problem.body_x0 = ys.clone();
+    problem.body_v0 = vec![0.0; n];
+    let base = simulate(&problem, &o).unwrap();
+    let dev = deviation(&tr, &base);
+    // The envelope: the largest deviation over one period, late enough that the other
+    // modes have faded relative to the rightmost one.
+    let period = 1.0 / s.modes[0].frequency;
+    let peak = |t0: f64| {
+        tr.t.iter()
+            .zip(&dev)
+            .filter(|(t, _)| **t >= t0 && **t < t0 + period)
+            .map(|(_, d)| *d)
+            .fold(0.0, f64::max)
+    };
+    // Windows a whole number of periods apart see the same phase of the envelope.
+    let (t1, t2) = (0.004, 0.004 + 2.0 * period);
+    let measured = (peak(t2) / peak(t1)).ln() / (t2 - t1);
+    println!("growth: predicted {sigma}, measured {measured}, second {second}");
+    assert!(
+        (measured / sigma - 1.0).abs() < 0.02,
+        "{measured} vs {sigma}"
+    );
+    // Still small: the linearisation holds (slip speed change well under V).
+    assert!(peak(t2) < 1e-6);
 }
