@@ -1,6 +1,7 @@
 //! Timing of the two-layer blade's linear stability at 308 nodes (the reference blade's
 //! mesh): the 6 rightmost modes, and every eigenvalue (the dense solve), median of a few
 //! runs. Run: `cargo run -p wiperrs-core --release --example modes_two_layer_speed`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 use std::time::Instant;
 
 use wiperrs_core::{

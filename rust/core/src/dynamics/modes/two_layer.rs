@@ -408,7 +408,7 @@ fn add_pair(p: &Pencil, pairs: &mut Vec<Polished>, l: C64, z: Vec<C64>) -> Resul
     // A first-order bound: backward error times the pencil's scale over |dP/dlambda|.
     let bound = count::error_estimate(p, lambda, &pair.z, pair.backward);
     // The same eigenvalue found twice (from two shifts, or polished from two Ritz values).
-    if !(bound <= 1e-7 * lambda.norm().max(1.0)) {
+    if bound.is_nan() || bound > 1e-7 * lambda.norm().max(1.0) {
         return Ok(()); // too ill-conditioned to place from here: the dense solver will
     }
     let same = |q: &Polished| (q.lambda - lambda).norm() <= 1e-7 * lambda.norm();

@@ -154,7 +154,7 @@ pub(crate) fn refine(
         let z = normalised(z);
         let lambda = rayleigh(p, &z, pair.lambda);
         let backward = backward_error(p, lambda, &z);
-        if !(backward < pair.backward) {
+        if backward.is_nan() || backward >= pair.backward {
             break;
         }
         pair = Pair {

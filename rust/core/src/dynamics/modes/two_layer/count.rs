@@ -85,7 +85,7 @@ fn track(
         if *evaluations > MAX_EVALUATIONS {
             return Ok(None);
         }
-        if *evaluations % 512 == 0 {
+        if evaluations.is_multiple_of(512) {
             crate::cancel::poll(cancel, "two-layer eigenvalue count", 0, 1)?;
         }
         h = h.min(length - t);
