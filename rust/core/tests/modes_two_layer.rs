@@ -392,3 +392,50 @@ fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
     // Still small: the linearisation holds (slip speed change well under V).
     assert!(peak(t2) < 1e-6);
 }
+
+#[test]
+fn bad_input_and_cancellation_give_typed_errors() {
+    let c = Case::new(40, 1.0);
+    let o = ModesOptions {
+        which: Which::Rightmost(3),
+        shapes: false,
+    };
+    let cancel = wiperrs_core::Cancel::new();
+    cancel.raise();
+    let err = analyse_two_layer(&c.sliding(), &body(), &o, Some(&cancel)).unwrap_err();
+    assert!(
+        matches!(err, wiperrs_core::Error::Cancelled { .. }),
+        "{err}"
+    );
+    let mut outside = body();
+    outside.support = (0.6, 0.7); // beyond the 0.65 m blade
+    let err = analyse_two_layer(&c.sliding(), &outside, &o, None).unwrap_err();
+    assert!(err.to_string().contains("support end"), "{err}");
+    let none = ModesOptions {
+        which: Which::Rightmost(0),
+        shapes: false,
+    };
+    assert!(analyse_two_layer(&c.sliding(), &body(), &none, None).is_err());
+    // Every eigenvalue is the dense solve: refused beyond its size, naming it.
+    let big = Case::new(400, 1.0);
+    let all = ModesOptions {
+        which: Which::All,
+        shapes: false,
+    };
+    let err = analyse_two_layer(&big.sliding(), &body(), &all, None).unwrap_err();
+    assert!(err.to_string().contains("320"), "{err}");
+}
+
+#[test]
+fn a_body_without_support_stiffness_has_no_steady_state_but_has_its_modes() {
+    let c = Case::new(30, 5.0);
+    let mut free = body();
+    free.params.support_stiffness = 0.0;
+    let s = c.analyse(&free, Which::All);
+    // K is singular (the free blade translates and rotates): no steady state under a force.
+    assert!(s.steady_state.iter().all(|x| x.is_nan()));
+    let held = c.analyse(&body(), Which::Rightmost(1));
+    assert!(held.steady_state.iter().all(|x| x.is_finite()));
+    let want = reference_eigenvalues(&c, &free);
+    assert!(worst_match(&eigen(&s), &want) < 1e-6);
+}

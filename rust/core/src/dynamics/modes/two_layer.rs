@@ -145,6 +145,11 @@ fn steady_state(p: &Pencil, problem: &Sliding, speed: &[f64]) -> Result<Vec<f64>
         rhs[2 * i] = C64::new(mu[i] * problem.normal_force[i], 0.0);
     }
     let lu = BandLu::new(p, C64::new(0.0, 0.0), 0.0)?;
+    let scale = p.k[0].iter().fold(0.0_f64, |m, k| m.max(k.abs()));
+    if !(lu.smallest_pivot() > 1e-13 * scale) {
+        // K singular to rounding (no support: the blade is free to translate and rotate).
+        return Ok(vec![f64::NAN; n]);
+    }
     lu.solve(&mut rhs);
     Ok((0..n)
         .map(|i| {

@@ -156,6 +156,14 @@ impl BandLu {
         }
     }
 
+    /// The smallest pivot's modulus (a singular `P` has one at rounding level).
+    pub fn smallest_pivot(&self) -> f64 {
+        self.rows
+            .iter()
+            .map(|r| r[HALF].norm())
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// `ln det P` (any branch: the imaginary part is the phase up to multiples of 2 pi).
     pub fn ln_det(&self) -> C64 {
         let mut s = C64::new(0.0, 0.0);
