@@ -146,7 +146,7 @@ fn steady_state(p: &Pencil, problem: &Sliding, speed: &[f64]) -> Result<Vec<f64>
     }
     let lu = BandLu::new(p, C64::new(0.0, 0.0), 0.0)?;
     let scale = p.k[0].iter().fold(0.0_f64, |m, k| m.max(k.abs()));
-    if !(lu.smallest_pivot() > 1e-13 * scale) {
+    if lu.smallest_pivot().is_nan() || lu.smallest_pivot() <= 1e-13 * scale {
         // K singular to rounding (no support: the blade is free to translate and rotate).
         return Ok(vec![f64::NAN; n]);
     }
