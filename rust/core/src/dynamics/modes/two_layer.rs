@@ -13,19 +13,26 @@
 //!   each eigenvalue then polished on the banded `P(lambda)` ([`arnoldi::refine`]);
 //!   [`Solver::Dense`], not certified (as the chain's dense solver), up to
 //!   [`DENSE_MAX_NODES`].
-//! - [`Which::Rightmost`]: shift-invert Arnoldi ([`arnoldi`]) about shifts on the right of
-//!   the spectrum, `Re s` = the bound below, `Im s` across the lip's band, each pair polished
-//!   to a backward error of 1e-13. Then [`count`] proves (up to the rounding of evaluating
-//!   `det P` and the phase tracking's step control) how many eigenvalues lie to the right
+//! - [`Which::Rightmost`]: shift-invert Arnoldi ([`arnoldi`]) about four shifts on the right
+//!   of the spectrum (`Re s` = the bound below, `Im s` across the lip's band), then about
+//!   shifts just right of the k-th found at the frequencies of the found ones; the most
+//!   promising Ritz pairs polished to a backward error of 1e-12 (kept only if their
+//!   first-order error bound is below 1e-7 of their modulus: the lip's band is non-normal).
+//!   Then [`count`] shows (up to the rounding of evaluating `det P` and the phase tracking's
+//!   step control: strong evidence, not a proof) how many eigenvalues lie to the right
 //!   of a line left of the k-th reported one, by the argument principle on `det P(lambda)`
 //!   (O(n) per point from the banded LU) around the box that holds every eigenvalue right of
 //!   that line: every eigenvalue has `Re lambda <= max_i (-mu'_i N_i)^+ / m_l,i` (`C` less
 //!   the friction is positive semi-definite, so the scalar quadratic of any eigenvector has
 //!   roots no further right) and a complex one `|lambda|^2 <= max eig M^-1 K` (Gershgorin).
 //!   When the count equals the number found there, the result is certified
-//!   ([`Solver::ShiftInvert`]); otherwise the dense solver runs ([`Solver::Dense`], not
-//!   certified) up to [`DENSE_MAX_NODES`], and beyond it the shift-invert result is returned
-//!   uncertified.
+//!   ([`Solver::ShiftInvert`]); otherwise (or when the count takes more than its budget of
+//!   determinant evaluations) the dense solver runs ([`Solver::Dense`], not certified) up to
+//!   [`DENSE_FALLBACK_MAX_NODES`], and beyond it the shift-invert result is returned
+//!   uncertified. At 308 nodes the fallback is the usual case today: whenever the blade is
+//!   stable the rightmost are the body's mesh bending modes (all near `-(c_b + c_l) /
+//!   (2 m_b)`, up to MHz), which no shift across the lip's band finds, and the count along
+//!   the box's 1e7 rad/s height does not fit its budget.
 mod arnoldi;
 mod band;
 mod count;
