@@ -411,7 +411,10 @@ mod tests {
         let m = TwoLayerModel::new(&lip(), &body((0.3, 0.36)), n, ds).unwrap();
         let length = ds * 100.0;
         let sum = |v: &[f64]| v.iter().sum::<f64>();
-        assert!((sum(&m.lip_mass) - 2.6e-3 * length).abs() < 1e-15);
+        // The lip's nodes are the chain's, each ds long: n ds = L + ds of lip; the body's
+        // trapezoid weights sum to L.
+        assert!((sum(&m.lip_mass) - 2.6e-3 * (length + ds)).abs() < 1e-15);
+        assert!(m.tie_k.iter().all(|&k| k == m.tie_k[0]));
         assert!((sum(&m.body_mass) - (0.14 * length + 0.05)).abs() < 1e-14);
         assert!((sum(&m.support_k) - 5000.0).abs() < 1e-9);
         assert!((sum(&m.body_c) - (1.0 * length + 2.0)).abs() < 1e-12);
