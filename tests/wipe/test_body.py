@@ -52,7 +52,8 @@ def _shares(blade: Blade, start: float, end: float) -> np.ndarray:
 def _two_layer_rhs(blade: Blade, lip: Lip, body: Body, support: tuple[float, float],
                    arc: Any, pattern: WipePattern, law: Any) -> Any:
     """The issue's two-layer equations on the nodes, built here from the contract: lip tip
-    ``x`` on its cell ``w_i`` (``ds``, ``ds/2`` at the ends), body ``y`` bending by
+    ``x`` on nodes ``ds`` long (the paper chain's), body ``y`` on its cells ``w_i`` (``ds``,
+    ``ds/2`` at the free ends) bending by
     ``B D^T D / ds^3``, the arm over the connector (``K_a``, ``C_a``, ``m_a`` by share)."""
     n, ds = blade.n_nodes, blade.ds
     w = np.full(n, ds)
@@ -64,7 +65,7 @@ def _two_layer_rhs(blade: Blade, lip: Lip, body: Body, support: tuple[float, flo
     for i in range(n - 2):
         d2[i, i:i + 3] = [1.0, -2.0, 1.0]
     bend = body.bending_stiffness / ds**3 * d2.T @ d2
-    m_l, m_b = lip.mass * w, body.mass * w + body.arm_mass * a
+    m_l, m_b = lip.mass * ds, body.mass * w + body.arm_mass * a
     c_b, k_a = body.damping * w + body.support_damping * a, body.support_stiffness * a
     kc, cc = lip.coupling_stiffness / ds * lap, lip.coupling_damping / ds * lap
 
@@ -80,7 +81,7 @@ def _two_layer_rhs(blade: Blade, lip: Lip, body: Body, support: tuple[float, flo
 
     def rhs(t: float, u: np.ndarray) -> np.ndarray:
         x, y, vx, vy = u[:n], u[n:2 * n], u[2 * n:3 * n], u[3 * n:]
-        tie = lip.stiffness * w * (x - y) + lip.damping * w * (vx - vy)
+        tie = lip.stiffness * ds * (x - y) + lip.damping * ds * (vx - vy)
         friction = mu(pattern.omega(t) * r - vx) * force_at(pattern.theta(t))
         ax = (friction - tie - kc @ x - cc @ vx) / m_l
         ay = (tie - bend @ y - k_a * y - c_b * vy) / m_b

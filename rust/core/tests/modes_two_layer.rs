@@ -81,7 +81,8 @@ impl Case {
 }
 
 /// `M`, `C`, `K` (2n x 2n, x block then y block) built here from the equations,
-/// independently of the core's `TwoLayerModel`: trapezoid node weights, the connector's
+/// independently of the core's `TwoLayerModel`: lip nodes `ds` long (the paper chain's), the
+/// body's trapezoid node weights, the connector's
 /// share of each node's cell, `k_c / ds` neighbour springs on the lip, the bending energy
 /// `B ds / 2 sum kappa_i^2` on the body, the friction slope on the lip's damping.
 fn matrices(c: &Case, body: &Body) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
@@ -106,9 +107,9 @@ fn matrices(c: &Case, body: &Body) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)
     for i in 0..n {
         let (x, y) = (i, n + i);
         let slope = law.slope(c.omega * c.radius[i]);
-        m[(x, x)] = l.mass * w[i];
+        m[(x, x)] = l.mass * ds;
         m[(y, y)] = p.mass * w[i] + p.arm_mass * share[i];
-        for (mat, tie) in [(&mut k, l.stiffness * w[i]), (&mut cm, l.damping * w[i])] {
+        for (mat, tie) in [(&mut k, l.stiffness * ds), (&mut cm, l.damping * ds)] {
             mat[(x, x)] += tie;
             mat[(y, y)] += tie;
             mat[(x, y)] -= tie;
@@ -285,18 +286,15 @@ fn a_body_held_fixed_gives_the_lip_alone() {
             alone[j]
         );
     }
-    // The paper's chain differs from the lip alone only at its two end nodes (a full node's
-    // mass, stiffness and damping there, where the two-layer model's trapezoid weights give
-    // half, under the same end force): report, not a bound on the model.
+    // The lip alone is the paper's chain (its nodes are the chain's): the chain's own
+    // analysis gives the same rightmost eigenvalues.
     let o = ModesOptions {
         which: Which::Rightmost(4),
         shapes: false,
     };
     let chain = eigen(&analyse(&c.sliding(), &o, None).unwrap());
-    println!(
-        "held body vs chain, rightmost 4: {:e}",
-        worst_match(&two, &chain)
-    );
+    let rel = worst_match(&two, &chain);
+    assert!(rel < 1e-6, "held body vs chain, rightmost 4: {rel:e}");
 }
 
 /// `|a - b|` of two runs over every node and both layers at each sample.
@@ -311,10 +309,13 @@ fn deviation(a: &wiperrs_core::Trajectory, b: &wiperrs_core::Trajectory) -> Vec<
         .collect()
 }
 
+/// Where the growth is measured (s): after the kick's first period.
+const T1: f64 = 0.002;
+
 #[test]
 fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
     let n = 40;
-    let c = Case::new(n, 1.2);
+    let c = Case::new(n, 1.0);
     let mut b = body();
     b.mode_cutoff = f64::INFINITY; // the integrator keeps every body mode, as the analysis
     let s = c.analyse(&b, Which::Rightmost(2));
@@ -363,7 +364,9 @@ fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
         body_x0: y0,
         body_v0: w0,
     };
-    let o = Options::rk4(0.016, 1e-6, 1e6);
+    // Two windows one period apart (the same phase of the envelope), from T1 on.
+    let period = 1.0 / s.modes[0].frequency;
+    let o = Options::rk4(T1 + 2.05 * period, 1e-6, 1e6);
     let tr = simulate(&problem, &o).unwrap();
     problem.x0 = xs.clone();
     problem.v0 = vec![0.0; n];
@@ -373,7 +376,6 @@ fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
     let dev = deviation(&tr, &base);
     // The envelope: the largest deviation over one period, late enough that the other
     // modes have faded relative to the rightmost one.
-    let period = 1.0 / s.modes[0].frequency;
     let peak = |t0: f64| {
         tr.t.iter()
             .zip(&dev)
@@ -381,8 +383,7 @@ fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
             .map(|(_, d)| *d)
             .fold(0.0, f64::max)
     };
-    // Windows a whole number of periods apart see the same phase of the envelope.
-    let (t1, t2) = (0.004, 0.004 + 2.0 * period);
+    let (t1, t2) = (T1, T1 + period);
     let measured = (peak(t2) / peak(t1)).ln() / (t2 - t1);
     println!("growth: predicted {sigma}, measured {measured}, second {second}");
     assert!(
