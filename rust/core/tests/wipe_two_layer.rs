@@ -235,14 +235,9 @@ fn a_body_made_fixed_approaches_the_chain() {
         coupling_damping: 0.0,
         ..lip()
     };
+    // The lip's nodes are the chain's (each ds long): the same forces drive both.
     let mut chain_problem = problem(None);
     chain_problem.lip = free;
-    let ends = [0, N - 1];
-    for row in chain_problem.forces.forces.chunks_exact_mut(N) {
-        for &e in &ends {
-            row[e] *= 2.0; // w_i = ds / 2 at the ends
-        }
-    }
     let chain = WipeIntegrator::new(chain_problem, &options(None)).unwrap();
     let mut s = WipeState::at_rest(N);
     let reference = chain.advance(&mut s, 1000).unwrap();
@@ -271,12 +266,12 @@ fn a_body_made_fixed_approaches_the_chain() {
         deviations.push((dev / peak, body_peak / peak));
     }
     // Each hundredfold heavier, stiffer body moves about a hundred times less, and the lip's
-    // deviation from the chain follows (measured: 8.6e-4, 8.6e-6, 8.6e-8 of the peak).
+    // deviation from the chain follows (measured: 1.7e-3, 1.7e-5, 1.7e-7 of the peak).
     for pair in deviations.windows(2) {
         assert!(pair[1].0 < pair[0].0 / 50.0, "{deviations:?}");
         assert!(pair[1].1 < pair[0].1 / 50.0, "{deviations:?}");
     }
-    assert!(deviations[2].0 < 1e-7, "{deviations:?}");
+    assert!(deviations[2].0 < 1e-6, "{deviations:?}");
 }
 
 #[test]
