@@ -41,8 +41,9 @@ def _matrices(force: np.ndarray, radius: np.ndarray, omega: float, ds: float,
     for i in range(n - 2):
         d2[i, i:i + 3] = (1.0, -2.0, 1.0)
     bend = BODY.bending_stiffness / ds**3 * d2.T @ d2
-    kl, cl = np.diag(LIP.stiffness * w), np.diag(LIP.damping * w)
-    m = np.diag(np.concatenate([LIP.mass * w, BODY.mass * w + BODY.arm_mass * a]))
+    # The lip's nodes are the paper chain's, each ds long; the body's are trapezoid cells.
+    kl, cl = np.diag(LIP.stiffness * ds * np.ones(n)), np.diag(LIP.damping * ds * np.ones(n))
+    m = np.diag(np.concatenate([LIP.mass * ds * np.ones(n), BODY.mass * w + BODY.arm_mass * a]))
     k = np.block([[kl + LIP.coupling_stiffness / ds * lap, -kl],
                   [-kl, bend + np.diag(BODY.support_stiffness * a) + kl]])
     c = np.block([[cl + LIP.coupling_damping / ds * lap + np.diag(slope * force), -cl],
