@@ -29,10 +29,12 @@
 //!   ([`Solver::ShiftInvert`]); otherwise (or when the count takes more than its budget of
 //!   determinant evaluations) the dense solver runs ([`Solver::Dense`], not certified) up to
 //!   [`DENSE_FALLBACK_MAX_NODES`], and beyond it the shift-invert result is returned
-//!   uncertified. At 308 nodes the fallback is the usual case today: whenever the blade is
-//!   stable the rightmost are the body's mesh bending modes (all near `-(c_b + c_l) /
-//!   (2 m_b)`, up to MHz), which no shift across the lip's band finds, and the count along
-//!   the box's 1e7 rad/s height does not fit its budget.
+//!   uncertified. The count fits its budget only on toy blades (up to [`COUNT_MAX_NODES`]):
+//!   between that and [`DENSE_FALLBACK_MAX_NODES`] the dense solver runs directly, and
+//!   beyond, the shift-invert result comes uncounted. So at 308 nodes the rightmost modes
+//!   are the dense solve's today (2-3 s): whenever the blade is stable they are the body's
+//!   mesh bending modes (all near `-(c_b + c_l) / (2 m_b)`, up to MHz), which no shift across
+//!   the lip's band finds, and a count along the box's 1e7 rad/s height passes every one.
 mod arnoldi;
 mod band;
 mod count;
@@ -52,6 +54,12 @@ use crate::error::{Error, Result};
 /// The largest two-layer blade the dense fallback runs on (as for every eigenvalue: at 308
 /// nodes 3-5 s here, slow but right; beyond it the uncertified shift-invert result).
 pub const DENSE_FALLBACK_MAX_NODES: usize = DENSE_MAX_NODES;
+
+/// The largest blade on which the count is tried before the dense fallback: beyond it the
+/// count does not fit its budget of determinant evaluations (measured: 12 nodes fit, 20 do
+/// not; the count's left edge passes every eigenvalue's height, O(n) evaluations of O(n)
+/// each), so trying would only add its cost (0.3 s at 308 nodes) to the dense solve's.
+const COUNT_MAX_NODES: usize = 16;
 
 /// Backward error the polished eigenpairs reach (rounding allows about `1e-16 * dim`).
 const POLISHED: f64 = 1e-12;
@@ -206,9 +214,12 @@ fn eigenpairs(
             })
         }
         Which::Rightmost(k) => {
-            let right = rightmost(p, friction, model, k, cancel)?;
-            if right.certified || n > DENSE_FALLBACK_MAX_NODES {
-                return Ok(right);
+            let counted = n <= COUNT_MAX_NODES;
+            if counted || n > DENSE_FALLBACK_MAX_NODES {
+                let right = rightmost(p, friction, model, k, counted, cancel)?;
+                if right.certified || n > DENSE_FALLBACK_MAX_NODES {
+                    return Ok(right);
+                }
             }
             crate::cancel::poll(cancel, "two-layer eigenvalues (dense fallback)", 0, 1)?;
             let pairs = all_pairs(p, cancel)?;
@@ -216,7 +227,7 @@ fn eigenpairs(
                 pairs,
                 solver: Solver::Dense,
                 certified: false,
-                sweeps: right.sweeps,
+                sweeps: 0,
             })
         }
     }
@@ -319,6 +330,7 @@ fn rightmost(
     friction: &[f64],
     model: &TwoLayerModel,
     k: usize,
+    counted: bool,
     cancel: Option<&Cancel>,
 ) -> Result<Found> {
     let bound = growth_bound(friction, model);
@@ -347,7 +359,7 @@ fn rightmost(
     }
     let k = k.min(pairs.len());
     let mut certified = false;
-    if k > 0 {
+    if k > 0 && counted {
         let line = count::line_left_of(&pairs, k);
         let right = pairs
             .iter()
