@@ -470,3 +470,14 @@ fn the_shift_invert_path_is_certified_only_when_its_count_agrees() {
     let missed = Case::new(12, 1.5).analyse(&body(), Which::Rightmost(6));
     assert_eq!((missed.solver, missed.certified), (Solver::Dense, false));
 }
+
+#[test]
+fn beyond_the_dense_size_the_two_layer_analysis_is_refused() {
+    let c = Case::new(400, 1.5);
+    let o = ModesOptions {
+        which: Which::Rightmost(3),
+        shapes: false,
+    };
+    let err = analyse_two_layer(&c.sliding(), &body(), &o, None).unwrap_err();
+    assert!(err.to_string().contains("320"), "{err}");
+}

@@ -27,11 +27,10 @@
 //!   roots no further right) and a complex one `|lambda|^2 <= max eig M^-1 K` (Gershgorin).
 //!   When the count equals the number found there, the result is certified
 //!   ([`Solver::ShiftInvert`]); otherwise (or when the count takes more than its budget of
-//!   determinant evaluations) the dense solver runs ([`Solver::Dense`], not certified) up to
-//!   [`DENSE_FALLBACK_MAX_NODES`], and beyond it the shift-invert result is returned
-//!   uncertified. The count fits its budget only on toy blades (up to [`COUNT_MAX_NODES`]):
-//!   between that and [`DENSE_FALLBACK_MAX_NODES`] the dense solver runs directly, and
-//!   beyond, the shift-invert result comes uncounted. So at 308 nodes the rightmost modes
+//!   determinant evaluations) the dense solver runs ([`Solver::Dense`], not certified). The
+//!   count fits its budget only on toy blades (up to [`COUNT_MAX_NODES`]): beyond, the dense
+//!   solver runs directly, and beyond [`DENSE_MAX_NODES`] the analysis is refused
+//!   (uncounted, the shift-invert result misses modes). So at 308 nodes the rightmost modes
 //!   are the dense solve's today (2-3 s): whenever the blade is stable they are the body's
 //!   mesh bending modes (all near `-(c_b + c_l) / (2 m_b)`, up to MHz), which no shift across
 //!   the lip's band finds, and a count along the box's 1e7 rad/s height passes every one.
@@ -50,10 +49,6 @@ use crate::alloc;
 use crate::cancel::Cancel;
 use crate::dynamics::body::{Body, TwoLayerModel};
 use crate::error::{Error, Result};
-
-/// The largest two-layer blade the dense fallback runs on (as for every eigenvalue: at 308
-/// nodes 3-5 s here, slow but right; beyond it the uncertified shift-invert result).
-pub const DENSE_FALLBACK_MAX_NODES: usize = DENSE_MAX_NODES;
 
 /// The largest blade on which the count is tried before the dense fallback: beyond it the
 /// count does not fit its budget of determinant evaluations (measured: 12 nodes fit, 20 do
@@ -214,10 +209,12 @@ fn eigenpairs(
             })
         }
         Which::Rightmost(k) => {
-            let counted = n <= COUNT_MAX_NODES;
-            if counted || n > DENSE_FALLBACK_MAX_NODES {
-                let right = rightmost(p, friction, model, k, counted, cancel)?;
-                if right.certified || n > DENSE_FALLBACK_MAX_NODES {
+            // Beyond the dense size there is nothing to check the shift-invert result with,
+            // and uncounted it misses modes (at 308 nodes it finds 3 of the 6 rightmost).
+            check_dense_size(n, "number of nodes")?;
+            if n <= COUNT_MAX_NODES {
+                let right = rightmost(p, friction, model, k, cancel)?;
+                if right.certified {
                     return Ok(right);
                 }
             }
@@ -238,8 +235,8 @@ fn check_dense_size(n: usize, name: &'static str) -> Result<()> {
         return Err(Error::InvalidParameter {
             name,
             value: n as f64,
-            allowed: "<= 320 nodes for every eigenvalue of the two-layer blade (the dense \
-                      solver); ask for the rightmost ones",
+            allowed: "<= 320 nodes for the two-layer blade's stability (its dense solver; \
+                      the shift-invert path is not reliable beyond without it)",
         });
     }
     Ok(())
@@ -330,7 +327,6 @@ fn rightmost(
     friction: &[f64],
     model: &TwoLayerModel,
     k: usize,
-    counted: bool,
     cancel: Option<&Cancel>,
 ) -> Result<Found> {
     let bound = growth_bound(friction, model);
@@ -359,7 +355,7 @@ fn rightmost(
     }
     let k = k.min(pairs.len());
     let mut certified = false;
-    if k > 0 && counted {
+    if k > 0 {
         let line = count::line_left_of(&pairs, k);
         let right = pairs
             .iter()

@@ -11,7 +11,7 @@ use crate::alloc;
 use crate::error::{Error, Result};
 
 /// The largest two-layer blade the dense solver runs on: 308 nodes are a `1232 x 1232`
-/// real Schur (about 5 s here); the cost grows as `n^3`.
+/// real Schur (2-3 s on this 2-core machine); the cost grows as `n^3`.
 pub const DENSE_MAX_NODES: usize = 320;
 
 /// The scaled first-order matrix.
