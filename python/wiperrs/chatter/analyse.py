@@ -91,10 +91,11 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
         on its hinge (:meth:`wiperrs.Lip.reference`), the eigenvalues are those of both
         layers (4 per node; every one by a dense solve up to 320 nodes), the mode shapes the
         lip's part, ``node_damping`` the lip's tie damping with friction. The rightmost
-        modes come from shift-invert Arnoldi when its count certifies them, else from the
-        dense solve: on a 308-node blade that is the usual case today (about 2.5 s), because
-        the body's many mesh bending modes share one decay rate near ``-(c_b + c_l) /
-        (2 m_b)`` and are the rightmost whenever the blade is stable.
+        modes come from shift-invert Arnoldi where an argument-principle count certifies
+        them (only on toy blades today), else from the dense solve (about 2.5 s at 308
+        nodes); beyond 320 nodes the analysis is refused. Whenever the blade is stable the
+        rightmost are the body's mesh bending modes, which share one decay rate near
+        ``-(c_b + c_l) / (2 m_b)`` up to MHz.
 
     Examples
     --------
