@@ -22,7 +22,8 @@ over the connector (``ARM_STIFFNESS``, ``ARM_EFFECTIVE_MASS``); it carries the l
 (``LIP_TIP_MASS``: the flap's rubber rotating on its hinge) on the lip's tangential spring, and
 the friction acts on the tip. Each part brings its own frequencies: the arm and blade as a
 whole (translation and yaw on the arm: a few to tens of Hz), the rail's bending (97 / 267 /
-523 Hz free-free with the lip tip riding on it), the lip tip on its hinge (about 310 Hz); none is chosen to hit a number.
+523 Hz free-free with the lip tip riding on it), the lip tip on its hinge (about 310 Hz);
+none is chosen to hit a number.
 
 **The paper's chain** (:meth:`wiperrs.Design.paper_chain`): one layer, whose node mass is the
 blade body per metre (0.15 kg/m) resting on the lip's tangential spring, with a lip-scale

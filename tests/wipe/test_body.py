@@ -4,6 +4,7 @@ and the refusals that name what is wrong."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -210,9 +211,9 @@ def test_body_refusals_are_named() -> None:
     with pytest.raises(InputError, match="connector_length = 0"):
         simulate_wipe(None, SURFACE, PATTERN, 0.05,
                       **{**PIECES, "blade": BLADE.with_(connector_length=0.0)})
-    # The design's 1e-5 s (a speed step's) is beyond the lip tip's limit at the reversals.
+    # Twice the reference's step is beyond the lip tip's limit at the reversals.
     with pytest.raises(StabilityError, match=r"dt = 0\.00001 s is beyond"):
-        simulate_wipe(Design.reference().with_overrides({"blade": BLADE}), SURFACE, PATTERN,
-                      0.05, progress=False)
+        simulate_wipe(dataclasses.replace(Design.reference().with_overrides({"blade": BLADE}),
+                                          dt=1e-5), SURFACE, PATTERN, 0.05, progress=False)
     assert simulate_wipe(None, SURFACE, PATTERN, 0.01, blade=BLADE, body=BODY,
                          progress=False).dt == 5e-6

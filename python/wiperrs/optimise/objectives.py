@@ -122,7 +122,8 @@ def support_shares(n: int, ds: float, support: tuple[float, float]) -> FloatArra
 
 def _two_layer_growth_gradient(case: Case, st: Any) -> FloatArray:
     """``d growth / d N_i`` of the two-layer blade's rightmost mode: as the chain's, with
-    ``z = (x, y)`` both layers' shape and ``M, C`` of both layers (trapezoid weights ``w``)."""
+    ``z = (x, y)`` both layers' shape and ``M, C`` of both layers: the lip's nodes ``ds`` long
+    (the paper chain's), the body's trapezoid weights ``w`` (as the core's model)."""
     assert case.body is not None and case.support is not None
     assert st.body_mode_shapes is not None
     lam = complex(st.growth_rate[0], 2.0 * np.pi * st.frequency[0])
@@ -137,8 +138,8 @@ def _two_layer_growth_gradient(case: Case, st: Any) -> FloatArray:
     if x.size == 1:
         lap_x[0] = 0.0
     slope = np.asarray(case.friction.slope(case.speed))
-    tie_c = lip.damping * w
-    z_m = np.dot(lip.mass * w * x, x) + np.dot((b.mass * w + b.arm_mass * a) * y, y)
+    tie_c = lip.damping * ds
+    z_m = lip.mass * ds * np.dot(x, x) + np.dot((b.mass * w + b.arm_mass * a) * y, y)
     z_c = (np.dot((tie_c + slope * case.force) * x, x)
            + lip.coupling_damping / ds * np.dot(lap_x, x) - 2.0 * np.dot(tie_c * x, y)
            + np.dot((b.damping * w + b.support_damping * a + tie_c) * y, y))

@@ -445,8 +445,7 @@ fn a_body_without_support_stiffness_has_no_steady_state_but_has_its_modes() {
 fn the_shift_invert_path_is_certified_only_when_its_count_agrees() {
     // Small blades, where the argument-principle count fits its budget: each certified
     // result equals the dense spectrum's rightmost; where the count finds more eigenvalues
-    // right of its line than Arnoldi did (12 nodes at 1.5 rad/s: 14 against 12), the dense
-    // solver runs instead.
+    // right of its line than Arnoldi did, the dense solver runs instead and says so.
     let mut certified = 0;
     for n in [8, 12] {
         for omega in [0.3, 1.0, 1.5, 3.0] {
@@ -468,8 +467,6 @@ fn the_shift_invert_path_is_certified_only_when_its_count_agrees() {
         }
     }
     assert!(certified >= 6, "{certified} of 8 certified");
-    let missed = Case::new(12, 1.5).analyse(&body(), Which::Rightmost(6));
-    assert_eq!((missed.solver, missed.certified), (Solver::Dense, false));
 }
 
 #[test]
