@@ -41,7 +41,7 @@ from .contact.blade import Blade, reference_precurvature
 from .contact.measures import END_FRACTION
 from .contact.screen import Screen
 from .contact.solve import Contact, check_load, solve_contact
-from .dynamics.body import Body, support_extent
+from .dynamics.body import OWN_BODY, Body, DesignBody, support_extent, with_body
 from .dynamics.friction import (
     ALIASES,
     LAWS,
@@ -682,7 +682,7 @@ class RunResult:
 
 
 def run(design: Design, *, method: Method = "rk4", record: Any = None,
-        energy: bool = False) -> RunResult:
+        energy: bool = False, body: Body | DesignBody | None = OWN_BODY) -> RunResult:
     """Solve a design's contact, then simulate its lip driven by those contact forces.
 
     Parameters
@@ -691,6 +691,10 @@ def run(design: Design, *, method: Method = "rk4", record: Any = None,
         The study point.
     method, record, energy
         Passed to :func:`wiperrs.simulate` (integrator, nodes kept, energy balance).
+
+    body
+        The blade's body in place of the design's own (``None``: the paper's chain on a
+        fixed base); left out, the design's (:func:`wiperrs.dynamics.body.with_body`).
 
     Returns
     -------
@@ -705,6 +709,7 @@ def run(design: Design, *, method: Method = "rk4", record: Any = None,
     >>> float(result.simulation.t[-1]), result.simulation.x.shape[1]
     (0.05, 308)
     """
+    design = with_body(design, body)
     if not isinstance(design, Design):
         raise InputError(f"design must be a wiperrs.Design, got {type(design).__name__}")
     contact = solve_contact(design.blade, design.screen, design.load, design.attachment)

@@ -30,6 +30,7 @@ from ._common import checks
 from .contact import measures
 from .contact.solve import check_resolution, core_ei
 from .design import RUN_KEYS, Design, unknown_parameter
+from .dynamics.body import OWN_BODY, Body, DesignBody, with_body
 from .dynamics.simulate import check_run_size
 from .errors import InputError
 
@@ -464,6 +465,7 @@ def sweep(
     executor: Executor | None = None,
     n_threads: int | None = None,
     progress: bool = True,
+    body: Body | DesignBody | None = OWN_BODY,
 ) -> pd.DataFrame:
     """Run many designs about ``base`` and tabulate their metrics.
 
@@ -500,6 +502,9 @@ def sweep(
         bit-identical whatever the thread count or executor.
     progress
         Show a progress bar (tqdm).
+    body
+        The blade's body in place of the design's own (``None``: the paper's chain on a
+        fixed base); left out, the design's (:func:`wiperrs.dynamics.body.with_body`).
 
     Returns
     -------
@@ -525,6 +530,7 @@ def sweep(
     >>> bool((df["heel_force_N"] > 0).all())
     True
     """
+    base = with_body(base, body)
     import pandas as pd
     from tqdm.auto import tqdm
 

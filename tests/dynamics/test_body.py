@@ -4,6 +4,7 @@ assembled here independently, and the design file's [body] table."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -160,3 +161,20 @@ def test_the_design_file_keeps_the_body(tmp_path: object) -> None:
     chain = w.Design.paper_chain()
     assert w.Design.from_toml(chain.to_toml(Path(str(tmp_path)) / "c.toml")).body is None
     assert design.replace("body.bending_stiffness", 30.0).body.bending_stiffness == 30.0  # type: ignore[union-attr]
+
+
+@pytest.mark.filterwarnings("ignore::wiperrs.ValidityWarning")
+def test_body_on_the_design_calls_replaces_the_design_s_own() -> None:
+    small = w.Design.paper_chain().with_overrides({"blade.n_nodes": 24, "t_end": 0.02})
+    moving = dataclasses.replace(small, body=BODY, lip=LIP, dt=2e-6, sample_rate=FS)
+    # body= is the design with that body, bit for bit; None is the paper's chain.
+    a = w.run(dataclasses.replace(moving, body=None)).simulation
+    b = w.run(moving, body=None).simulation
+    assert b.body_x is None and np.array_equal(a.x, b.x)
+    c = w.run(dataclasses.replace(moving, body=None), body=BODY).simulation
+    assert np.array_equal(c.x, w.run(moving).simulation.x)
+    s1 = w.chatter.analyse(small, body=BODY, modes=2)
+    s2 = w.chatter.analyse(dataclasses.replace(small, body=BODY), modes=2)
+    assert np.array_equal(s1.growth_rate, s2.growth_rate)
+    with pytest.raises(InputError, match="body must be"):
+        w.chatter.analyse(small, body="steel")  # type: ignore[arg-type]

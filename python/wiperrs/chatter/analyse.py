@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 from .. import _core
 from .._common.checks import array1, finite, integer_at_least, positive
 from .._common.types import FloatArray
-from ..dynamics.body import Body, check_body, check_support
+from ..dynamics.body import OWN_BODY, Body, DesignBody, check_body, check_support, with_body
 from ..dynamics.friction import check_law
 from ..dynamics.lip import Lip
 from ..errors import InputError
@@ -121,7 +121,8 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
 
 
 def analyse(design: Design, *, contact: Contact | None = None, omega: float | None = None,
-            modes: int | None = None) -> Stability:
+            modes: int | None = None,
+            body: Body | DesignBody | None = OWN_BODY) -> Stability:
     """The stability of steady sliding of a design's blade on its contact distribution: the
     paper's chain, or with :attr:`wiperrs.Design.body` the two-layer blade held over
     :meth:`wiperrs.Design.support`.
@@ -136,6 +137,9 @@ def analyse(design: Design, *, contact: Contact | None = None, omega: float | No
         Wiper angular velocity (rad/s); the design's by default.
     modes
         ``None``: every eigenvalue; ``k``: the ``k`` rightmost only.
+    body
+        The blade's body in place of the design's own (``None``: the paper's chain on a
+        fixed base); left out, the design's (:func:`wiperrs.dynamics.body.with_body`).
 
     Examples
     --------
@@ -144,6 +148,7 @@ def analyse(design: Design, *, contact: Contact | None = None, omega: float | No
     >>> st.growth_rate.size, st.unstable     # stable at the mean wiping speed
     (6, False)
     """
+    design = with_body(design, body)
     from ..contact.solve import solve_contact
     from ..design import Design
 

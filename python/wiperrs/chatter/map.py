@@ -12,6 +12,7 @@ import numpy as np
 
 from .. import _core
 from .._common import checks
+from ..dynamics.body import OWN_BODY, Body, DesignBody, with_body
 from ..errors import InputError, WiperrsError
 
 if TYPE_CHECKING:
@@ -108,13 +109,17 @@ def _on_executor(base: Design, overrides: Sequence[Mapping[str, Any]], modes: in
 
 def map(base: Design, grid: Mapping[str, Sequence[Any]], *, modes: int = 6,
         n_threads: int | None = None, executor: Executor | None = None,
-        progress: bool = True) -> pd.DataFrame:
+        progress: bool = True, body: Body | DesignBody | None = OWN_BODY) -> pd.DataFrame:
     """The growth rate of steady sliding over a grid of design parameters.
 
     Every combination of ``grid`` (dotted names of :meth:`wiperrs.Design.replace`, as in
     :func:`wiperrs.sweep`) is solved for its contact and analysed for its ``modes``
     rightmost eigenvalues, in parallel in the core (or on ``executor``, in tasks of
     :data:`BATCH` designs).
+
+    body
+        The blade's body in place of the design's own (``None``: the paper's chain on a
+        fixed base); left out, the design's (:func:`wiperrs.dynamics.body.with_body`).
 
     Returns
     -------
@@ -132,6 +137,7 @@ def map(base: Design, grid: Mapping[str, Sequence[Any]], *, modes: int = 6,
     >>> (df["max_growth_rate"] > 0).tolist()
     [True, False]
     """
+    base = with_body(base, body)
     import pandas as pd
 
     from ..design import Design

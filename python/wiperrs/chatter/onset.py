@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from .._common.checks import finite, positive
+from ..dynamics.body import OWN_BODY, Body, DesignBody, with_body
 from ..errors import InputError
 from .analyse import analyse
 
@@ -13,7 +14,8 @@ if TYPE_CHECKING:
     from ..design import Design
 
 
-def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float = 1e-6) -> float:
+def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float = 1e-6,
+          body: Body | DesignBody | None = OWN_BODY) -> float:
     """The value of one design parameter at which steady sliding loses stability: where the
     rightmost eigenvalue crosses ``sigma = 0`` (a Hopf bifurcation: stick–slip sets in).
 
@@ -22,6 +24,8 @@ def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float =
     (absolute, in the parameter's unit). ``parameter`` is any dotted name of
     :meth:`wiperrs.Design.replace`; the contact is solved again for each value unless the
     parameter is ``"omega"`` (the speed does not change the contact).
+    ``body``: in place of the design's own (``None``: the paper's chain on a fixed base);
+    left out, the design's (:func:`wiperrs.dynamics.body.with_body`).
 
     Raises
     ------
@@ -36,6 +40,7 @@ def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float =
     >>> 1.0 < w < 2.5       # below this wiping speed the heel's chatter grows
     True
     """
+    base = with_body(base, body)
     from scipy.optimize import brentq
 
     from ..contact.solve import solve_contact

@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import _core
 from .._common.types import FloatArray
+from ..dynamics.body import OWN_BODY, Body, DesignBody, with_body
 from ..errors import InputError
 
 if TYPE_CHECKING:
@@ -122,7 +123,8 @@ def _omega_by_stroke(pattern: WipePattern, theta: FloatArray) -> FloatArray:
 
 
 def through_wipe(design: Design, surface: Surface, pattern: WipePattern, *,
-                 angles: Any = None, modes: int = 6) -> WipeStability:
+                 angles: Any = None, modes: int = 6,
+                 body: Body | DesignBody | None = OWN_BODY) -> WipeStability:
     """Growth rate and frequency of the rightmost modes at each wipe angle of both strokes:
     the contact through the arc (:func:`wiperrs.contact_through_arc`) and ``|omega(theta)|``
     of the pattern on each stroke, analysed in one parallel core call.
@@ -130,7 +132,10 @@ def through_wipe(design: Design, surface: Surface, pattern: WipePattern, *,
     ``angles``: wipe angles (rad), or how many to take at equal steps of time over the outward
     stroke (default :data:`DEFAULT_ANGLES`): each then stands for the same share of the
     wipe, and they gather near the reversals, where |omega| changes fast.
+    ``body``: in place of the design's own (``None``: the paper's chain on a fixed base);
+    left out, the design's (:func:`wiperrs.dynamics.body.with_body`).
     """
+    design = with_body(design, body)
     from .._common.checks import integer_at_least
     from ..wipe.arc import contact_through_arc
     from ..wipe.pattern import WipePattern

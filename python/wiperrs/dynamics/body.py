@@ -18,10 +18,11 @@ and whose ``stiffness`` / ``damping`` tie it to the body (``k_l``, ``c_l``). The
 
 from __future__ import annotations
 
+import enum
 import math
 import weakref
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, is_dataclass, replace
+from typing import TYPE_CHECKING, TypeVar
 
 from .. import _core, reference
 from .._common.checks import in_range, integer_at_least
@@ -230,3 +231,27 @@ def rigid_frequencies(body: Body, blade: Blade, lip: Lip) -> tuple[float, float]
 
 
 __all__ = ["Body", "check_body", "check_support", "rigid_frequencies", "support_extent"]
+
+
+class DesignBody(enum.Enum):
+    """The default of the design-based calls' ``body=``: the design's own body."""
+
+    OWN = "the design's own body"
+
+
+#: ``body=`` left out: the call uses ``design.body``.
+OWN_BODY = DesignBody.OWN
+
+_D = TypeVar("_D")
+
+
+def with_body(design: _D, body: Body | DesignBody | None) -> _D:
+    """``design`` with ``body`` in place of its own (``None``: the paper's chain on a fixed
+    base, with the design's lip), or ``design`` itself for :data:`OWN_BODY`: the ``body=`` of
+    :func:`wiperrs.run`, :func:`wiperrs.sweep`, the chatter calls and the optimiser."""
+    if body is OWN_BODY:
+        return design
+    body = check_body(body)
+    if not is_dataclass(design) or isinstance(design, type) or not hasattr(design, "body"):
+        raise InputError(f"design must be a wiperrs.Design, got {type(design).__name__}")
+    return replace(design, body=body)  # type: ignore[type-var]

@@ -32,6 +32,7 @@ from .._common.types import FloatArray
 from ..contact.solve import Contact, solve_contact_many
 from ..contact.surface import Surface
 from ..design import Design
+from ..dynamics.body import OWN_BODY, Body, DesignBody, with_body
 from ..errors import InputError
 from ..wipe.pattern import WipePattern
 from .objectives import check_objective
@@ -84,6 +85,7 @@ def optimise_blade(
     progress: bool = True,
     n_angles: int = PATTERN_ANGLES,
     tolerance: float = TOLERANCE,
+    body: Body | DesignBody | None = OWN_BODY,
 ) -> BladeOptimum:
     """Optimise the blade of ``base`` for uniform contact or stable sliding.
 
@@ -124,6 +126,9 @@ def optimise_blade(
         Angles of a pattern (>= 2).
     tolerance
         SLSQP's stopping tolerance on the objective relative to its start value (> 0).
+    body
+        The blade's body in place of the design's own (``None``: the paper's chain on a
+        fixed base); left out, the design's (:func:`wiperrs.dynamics.body.with_body`).
 
     Returns
     -------
@@ -150,6 +155,7 @@ def optimise_blade(
     """
     if not isinstance(base, Design):
         raise InputError(f"base must be a wiperrs.Design, got {type(base).__name__}")
+    base = with_body(base, body)
     names = check_vary(vary)
     goal = check_objective(objective)
     iterations = integer_at_least("max_iterations", max_iterations, 1, MAX_ITERATIONS)
