@@ -1,4 +1,4 @@
-"""A whole wipe run streamed to an HDF5 store, stopped part-way and resumed.
+"""A whole wipe run streamed to a store (the wiperrs journal file), stopped part-way and resumed.
 
 Runs the reference design over the reference screen surface for half the duration, then
 resumes the same store to the full duration, and checks the result is bit-identical to one
@@ -24,10 +24,10 @@ surface = wiperrs.Surface.reference()
 pattern = wiperrs.WipePattern(math.radians(90), 45)  # 90 degrees, 45 cycles/min
 options = {"sample_rate": 1000.0, "progress": False, "record": [0, 153, 307]}
 
-first = wiperrs.simulate_wipe(design, surface, pattern, duration / 2, store=out / "wipe.h5",
+first = wiperrs.simulate_wipe(design, surface, pattern, duration / 2, store=out / "wipe.store",
                               overwrite=True, **options)
 print(f"first part: {first.t_done:g} s of {first.duration:g} s")
-resumed = wiperrs.simulate_wipe(design, surface, pattern, duration, store=out / "wipe.h5",
+resumed = wiperrs.simulate_wipe(design, surface, pattern, duration, store=out / "wipe.store",
                                 resume=True, **options)
 whole = wiperrs.simulate_wipe(design, surface, pattern, duration, store=out / "whole.h5",
                               overwrite=True, **options)
@@ -42,9 +42,9 @@ for k in range(len(strokes.index)):
     print(f"stroke {strokes.index[k]} ({'out' if strokes.direction[k] > 0 else 'back'}, "
           f"{strokes.t_start[k]:.2f}-{strokes.t_end[k]:.2f} s): rms heel {rms[k, 0]:.3f} mm, "
           f"centre {rms[k, 1]:.3f} mm, tip {rms[k, 2]:.3f} mm")
-again = wiperrs.WipeRun.open(out / "wipe.h5")  # reopened from the store alone
+again = wiperrs.WipeRun.open(out / "wipe.store")  # reopened from the store alone
 print(f"reopened: {again.t_done:g} s, last second at the heel "
       f"{1e3 * np.abs(again.x[-1000:, 0]).max():.3f} mm peak")
 ax = resumed.plot_spectrogram()
 ax.figure.savefig(out / "spectrogram.png", dpi=120)
-print(f"wrote {out / 'wipe.h5'} and {out / 'spectrogram.png'}")
+print(f"wrote {out / 'wipe.store'} and {out / 'spectrogram.png'}")

@@ -482,9 +482,10 @@ def sweep(
     designs
         Instead of ``grid``: an explicit list of ``{name: value}`` overrides.
     metrics
-        Which of :data:`METRICS` to report: contact force at heel, centre (the node nearest
-        the attachment point) and tip (``*_force_N``), the uniformity index ``1 - cv`` of
-        the contact forces (``uniformity_cv``, :func:`wiperrs.analysis.uniformity`), the
+        Which of :data:`METRICS` to report: the contact force on the heel's, the middle and
+        the tip's tenth of the blade (``*_force_N``), the lip pressure at the heel, centre and
+        tip (``*_pressure_N_per_m``), the uniformity index ``1 - cv`` of the pressure
+        (``pressure_uniformity``, :func:`wiperrs.analysis.uniformity`), the
         dominant frequency of the heel, centre and tip displacements
         (``dominant_frequency_Hz``, :func:`wiperrs.analysis.dominant_frequency` of their mean
         spectrum), heel/centre/tip peak-to-peak displacement over the second half of the run
