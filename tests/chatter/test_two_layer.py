@@ -150,3 +150,14 @@ def test_the_two_layer_growth_gradient_against_differences_of_the_forces() -> No
             return float(max_growth(dataclasses.replace(case, force=f))[0])
         fd = (8 * (at(h) - at(-h)) - (at(2 * h) - at(-2 * h))) / (12 * h)
         assert abs(grad[i] - fd) <= 1e-5 * max(abs(fd), 1e-3 * np.max(np.abs(grad)))
+
+
+def test_huge_mode_counts_and_a_tolerance_wider_than_the_bracket_are_named() -> None:
+    # Issue 21 (4, 8): these reached int() in the core or returned the bracket's end.
+    chain = Design.paper_chain()
+    with pytest.raises(InputError, match=r"modes = .* allowed 1 to 1232"):
+        chatter.analyse(chain, modes=10**400)
+    with pytest.raises(InputError, match=r"modes = .* allowed 1 to 1232"):
+        chatter.map(chain, {"omega": [1.0]}, modes=2**63, progress=False)
+    with pytest.raises(InputError, match=r"tol = 1e\+308 is invalid"):
+        chatter.onset(chain, "omega", (0.5, 3.0), tol=1e308)

@@ -22,8 +22,10 @@ if TYPE_CHECKING:
     from ..dynamics.friction import FrictionLaw
 
 
-def _modes(modes: Any) -> int | None:
-    return None if modes is None else integer_at_least("modes", modes, 1)
+def _modes(modes: Any, n_nodes: int) -> int | None:
+    """``None`` (all) or a count of rightmost modes: at most every eigenvalue of both layers
+    of ``n_nodes`` nodes, each pair counted once (``4 n``)."""
+    return None if modes is None else integer_at_least("modes", modes, 1, 4 * n_nodes)
 
 
 def _forces(normal_force: ArrayLike, radius: ArrayLike) -> tuple[FloatArray, FloatArray]:
@@ -112,7 +114,7 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
     n, r = _forces(normal_force, radius)
     w = finite("omega", omega)
     ds = _node_length(node_length, r)
-    k = _modes(modes)
+    k = _modes(modes, r.size)
     b, extent = body_args(body, support, r.size, ds)
     out = _core.sliding_stability(lip=lip._spec(), friction=law._spec(), node_length=ds,
                                   radius=r, omega=w, normal_force=n, modes=k, shapes=True,

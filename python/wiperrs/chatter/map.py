@@ -148,7 +148,7 @@ def map(base: Design, grid: Mapping[str, Sequence[Any]], *, modes: int = 6,
     if not isinstance(grid, Mapping):
         raise InputError(f"grid must be a mapping of parameter name to values, got "
                          f"{type(grid).__name__}")
-    k = checks.integer_at_least("modes", modes, 1)
+    k = checks.integer_at_least("modes", modes, 1, 4 * base.blade.n_nodes)
     threads = checks.n_threads(n_threads)
     if executor is not None and not isinstance(executor, Executor):
         raise InputError(f"executor must be a concurrent.futures.Executor, got "

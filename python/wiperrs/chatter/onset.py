@@ -54,6 +54,11 @@ def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float =
     if not lo < hi:
         raise InputError(f"bounds = ({lo}, {hi}) is invalid: allowed lo < hi")
     tol = positive("tol", tol)
+    if not tol < 0.5 * (hi - lo):
+        # A tolerance as wide as the bracket locates nothing: brentq would return an end.
+        raise InputError(f"tol = {tol:g} is invalid: allowed 0 < tol < (hi - lo) / 2 = "
+                         f"{0.5 * (hi - lo):g} (the bracket's half-width, in the parameter's "
+                         "unit)")
     base.replace(parameter, lo)  # a bad name is refused here, naming the valid ones
     contact = (solve_contact(base.blade, base.screen, base.load, base.attachment)
                if parameter in ("omega", "run.omega") else None)

@@ -142,7 +142,7 @@ def through_wipe(design: Design, surface: Surface, pattern: WipePattern, *,
 
     if not isinstance(pattern, WipePattern):
         raise InputError(f"pattern must be a wiperrs.WipePattern, got {type(pattern).__name__}")
-    k = integer_at_least("modes", modes, 1)
+    k = integer_at_least("modes", modes, 1, 4 * design.blade.n_nodes)
     if angles is None or (isinstance(angles, (int, np.integer)) and not isinstance(angles, bool)):
         count = DEFAULT_ANGLES if angles is None else integer_at_least("angles", angles, 2)
         grid: Any = _angles_in_time(pattern, count)

@@ -254,4 +254,4 @@ def with_body(design: _D, body: Body | DesignBody | None) -> _D:
     body = check_body(body)
     if not is_dataclass(design) or isinstance(design, type) or not hasattr(design, "body"):
         raise InputError(f"design must be a wiperrs.Design, got {type(design).__name__}")
-    return replace(design, body=body)  # type: ignore[type-var]
+    return replace(design, body=body)
