@@ -306,17 +306,22 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     assert out is not None
     result = _run(args)
     sim, contact, design = result.simulation, result.contact, result.design
-    _warn(contact.warnings)
+    # Both stages' validity warnings: the contact's and the lip run's (travel, slip).
+    notes = [*contact.warnings, *sim.warnings]
+    _warn(notes)
+    # The blade in motion also keeps its body's displacement and velocity (m, m/s).
+    body = {} if sim.body_x is None else {"body_x": sim.body_x, "body_v": sim.body_v}
     files = [_save_npz(
         out, t=sim.t, x=sim.x, v=sim.v, nodes=sim.nodes, radius=sim.radius, s=contact.s,
         normal_force=contact.force, sample_rate=sim.sample_rate, dt=sim.dt,
         method=np.array(sim.method), design_toml=_design_text(design),
+        warnings=np.array(notes, dtype=str), **body,
     )]
     if plot is not None:
         _use_agg()
         files.append(_savefig(sim.plot(), plot))
     summary = result.summary()
-    summary["warnings"] = list(contact.warnings)
+    summary["warnings"] = notes
     summary["files"] = [str(p) for p in files]
     _emit(args, summary, [
         f"simulate: {summary['samples']} samples x {summary['recorded_nodes']} nodes at "

@@ -114,6 +114,20 @@ def test_simulate_writes_the_history(capsys: pytest.CaptureFixture[str]) -> None
         wiperrs.analysis.spectrum(direct.x, sample_rate=5000.0).dominant_frequency)
 
 
+def test_simulate_reports_the_runs_own_validity_warnings(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    # Issue 21 (2): the lip run's warnings (here its travel past the flip-over, the paper's
+    # chain at twice the load) reach stderr, the JSON and the .npz, not only the contact's.
+    Design.paper_chain().with_overrides({"blade.n_nodes": 31, "t_end": 0.1}).to_toml("c.toml")
+    assert main(["simulate", "c.toml", "--set", "run.load=20", "-o", "c.npz", "--json"]) == 0
+    captured = capsys.readouterr()
+    notes = json.loads(captured.out)["warnings"]
+    assert any("lip travel" in n for n in notes), notes
+    assert all(f"wiperrs: warning: {n}" in captured.err for n in notes)
+    with np.load("c.npz") as data:
+        assert list(data["warnings"]) == notes and "body_x" not in data
+
+
 def test_simulate_from_a_file_with_another_law(capsys: pytest.CaptureFixture[str]) -> None:
     Path("c.toml").write_text('[blade]\nn_nodes = 21\n[friction]\nlaw = "coulomb"\n'
                               "mu_c = 0.15\nv_reg = 0.05\n[run]\nt_end = 0.05\n")
