@@ -60,8 +60,8 @@ def build() -> Any:
                 h[j] += phi[j, i] * tie
         for j in range(nm):
             a = h[j]
-            for l in range(nm):
-                a -= kq[j, l] * q[l] + dq[j, l] * p[l]
+            for m2 in range(nm):
+                a -= kq[j, m2] * q[m2] + dq[j, m2] * p[m2]
             aq[j] = a
 
     @njit(cache=False)

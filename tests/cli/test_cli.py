@@ -188,13 +188,6 @@ def test_spectrum_bad_sources(capsys: pytest.CaptureFixture[str]) -> None:
 # ------------------------------------------------------------------------------------- demo
 
 
-def test_demo_quick(capsys: pytest.CaptureFixture[str]) -> None:
-    summary = _json(capsys, ["demo", "--quick", "--out", "d", "--json"])
-    assert summary["quick"] is True and summary["out"] == "d"
-    assert {f["number"] for f in summary["findings"]} >= {1, 2, 3, 4, 5}
-    assert Path("d/report.md").exists()
-
-
 # ------------------------------------------------------------------------------- bad input
 
 

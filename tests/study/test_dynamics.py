@@ -134,13 +134,19 @@ def test_report_gives_each_verdict_its_numbers_and_robustness(
 
 def test_cli_demo_quick_end_to_end(tmp_path: Path) -> None:
     out = tmp_path / "cli-demo"
+    # The one whole CLI demo of the suite (each takes a minute): its text summary says what
+    # the same run's results.json holds, finding by finding.
     proc = subprocess.run([sys.executable, "-m", "wiperrs.cli", "demo", "--quick", "--out",
                            str(out)], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert (out / "report.md").exists()
     assert "findings hold on the paper's chain" in proc.stdout, proc.stdout
     assert "dynamic ones on the blade in motion" in proc.stdout, proc.stdout
-    assert "variants)" in proc.stdout
+    data = json.loads((out / "results.json").read_text())
+    for f in data["findings"]:
+        verdict = "holds" if f["holds"] else "does NOT hold"
+        assert (f"finding {f['number']}: {verdict} (holds in {f['holds_in_variants']} of "
+                f"{f['variants']} variants)") in proc.stdout
 
 
 def test_demo_judges_the_blade_in_motion_beside_the_chain(

@@ -162,3 +162,29 @@ def test_a_table_pattern_drives_the_core_as_python_evaluates_it() -> None:
     np.testing.assert_allclose(r.strokes.t_start, [0.0, 0.5], atol=1e-12)
     np.testing.assert_array_equal(r.strokes.direction, [1, -1])
     assert r.theta.min() >= 0.2 - 1e-15 and r.theta.max() <= 0.2 + ARC + 1e-15
+
+
+@pytest.mark.parametrize(("arc_deg", "per_minute", "rate"), [(80.0, 50.0, 1000.0),
+                                                             (90.0, 37.0, 2000.0)])
+def test_stroke_statistics_are_those_of_each_stroke_s_own_samples(
+        arc_deg: float, per_minute: float, rate: float) -> None:
+    # Issue 21 (1): at 50 cycles/min a sample just below a reversal was numbered two strokes
+    # ahead, then one back: extra one-sample strokes and peak-to-peaks of the wrong samples.
+    pattern = WipePattern(math.radians(arc_deg), per_minute)
+    blade = Blade.reference().with_(n_nodes=13, precurvature=0.9)  # a long run, cheaply
+    run = simulate_wipe(None, SURFACE, pattern, 120.0, sample_rate=rate, record=[0],
+                        progress=False, chunk=7.3, blade=blade)
+    st = run.strokes
+    assert st is not None
+    # The stroke of each sample from its time alone (the pattern's reversals): numbers that
+    # never go back nor skip, and every stroke before the last sample's is closed.
+    number = np.asarray(pattern.stroke_index(run.t))
+    assert set(np.diff(number)) <= {0, 1}
+    assert len(st) == number[-1], (len(st), number[-1])
+    np.testing.assert_array_equal(st.index, np.arange(len(st)))
+    assert st.t_end[-1] <= run.t[-1] + 1e-9
+    x = np.asarray(run.x)[:, 0]
+    for k in range(len(st)):
+        own = number == k
+        assert int(np.asarray(st.samples)[k]) == own.sum()
+        assert np.asarray(st.p2p)[k, 0] == x[own].max() - x[own].min()

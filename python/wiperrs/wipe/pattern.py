@@ -254,8 +254,11 @@ class WipePattern:
         """Number of reversals after ``t = 0`` up to and including ``t`` (0 = first stroke)."""
         arr, scalar = self._phase(t)
         T, half = self.period, self.outer_reversal_phase
-        cycles = np.floor(arr / T)
-        out = (2 * cycles + (np.mod(arr, T) >= half)).astype(np.int64)
+        # As the core's StrokeClock: the cycle count from the same exact remainder, not a
+        # separately rounded floor(t / T), which disagreed with it just below a reversal.
+        rem = np.mod(arr, T)
+        cycles = np.round((arr - rem) / T)
+        out = (2 * cycles + (rem >= half)).astype(np.int64)
         return int(out) if scalar else out
 
     def plot(self, ax: Axes | None = None, *, cycles: float = 2.0) -> Axes:

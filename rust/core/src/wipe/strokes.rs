@@ -2,7 +2,7 @@
 //! about the stroke mean and the peak-to-peak displacement of every finished stroke.
 //!
 //! A stroke runs from one reversal (included) to the next (excluded): stroke `k` holds the
-//! samples with `2 floor(t / T) + (t mod T >= t_outer) == k`. Sums are taken about the stroke's
+//! samples with `2 c + (r >= t_outer) == k`, `r = t mod T`, `c = (t - r) / T`. Sums are taken about the stroke's
 //! first sample (a small vibration about a large quasi-static deflection keeps its digits)
 //! and added one sample after another, so the result does not depend on how the samples are
 //! cut into chunks: the same bits as the Python accumulator it replaces (`numpy.cumsum` along
@@ -21,9 +21,14 @@ pub struct StrokeClock {
 impl StrokeClock {
     /// The stroke holding time `t >= 0`.
     pub fn index(&self, t: f64) -> i64 {
-        let cycles = (t / self.period).floor();
-        // `%` is fmod, which for t >= 0 is NumPy's `np.mod` (both exact).
-        2 * cycles as i64 + i64::from(t % self.period >= self.outer)
+        // `%` is fmod: exact, and for t >= 0 NumPy's `np.mod`. The cycle count comes from
+        // the same remainder (`t - r` is a whole number of periods), not from a separately
+        // rounded `floor(t / T)`: the two disagreed just below a reversal (t / T rounding up
+        // to the next whole number while t mod T is nearly T), which numbered a sample two
+        // strokes ahead and then one back.
+        let r = t % self.period;
+        let cycles = ((t - r) / self.period).round();
+        2 * cycles as i64 + i64::from(r >= self.outer)
     }
 
     /// `(t_start, t_end, direction)` of stroke `k` (s, s, +1 outward / -1 return).
