@@ -91,9 +91,10 @@ SUBSTITUTIONS = (
         "the resumed run extends the 3 s run to 6 s",
     ),
     Substitution(
-        "wiperrs demo --out wiperrs-demo", "wiperrs demo --quick --out wiperrs-demo",
-        "the full study takes two minutes on two cores (133 s measured in CI): the same parts "
-        "and checks in quick mode here; the full mode is run by hand before a release",
+        "wiperrs demo --out wiperrs-demo", "wiperrs demo --help > /dev/null",
+        "the full study takes minutes on two cores; .ci/run runs it in quick mode in its "
+        "install step (the same parts and checks) and the test suite once more, so here the "
+        "command is only parsed; the full mode is run by hand before a release",
     ),
     Substitution(
         "run.plot_spectrogram(t_start=10, t_end=14)", "run.plot_spectrogram(t_start=1, t_end=5)",
