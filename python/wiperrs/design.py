@@ -703,7 +703,10 @@ def run(design: Design, *, method: Method = "rk4", record: Any = None,
     Examples
     --------
     >>> import wiperrs
-    >>> result = wiperrs.run(wiperrs.Design.reference().replace("t_end", 0.05))
+    >>> with wiperrs.validity.silenced():   # no ValidityWarning; the result keeps its notes
+    ...     result = wiperrs.run(wiperrs.Design.reference().replace("t_end", 0.05))
+    >>> result.simulation.warnings[0].startswith("slip reverses")   # the heel sticks
+    True
     >>> round(float(result.contact.force.sum()), 9)    # the arm load (N)
     10.0
     >>> float(result.simulation.t[-1]), result.simulation.x.shape[1]
