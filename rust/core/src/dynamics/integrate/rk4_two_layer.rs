@@ -278,20 +278,19 @@ fn stage_accel(tl: &TwoLayer, q: &[f64], p: &[f64], mb: &mut ModalBufs) {
     tl.body.accel(&mb.force, q, p, &mut mb.pdot);
 }
 
-/// One RK4 step of size `h`: `omega` and the padded per-lip-mass forces `nm` at `t`,
-/// `t + h/2`, `t + h`. Returns whether the new state is finite.
+/// Stage 1 of a step at the state: the lip pass from `(x, v)`, the body's accelerations,
+/// the next modal stage `a` and the sums' start.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn step_kernel<V: Lanes, M: Mu, const E: bool>(
+fn stage1<V: Lanes, M: Mu, const E: bool>(
     law: &M,
     tl: &TwoLayer,
-    h: f64,
-    omega: [f64; 3],
-    nm: [&[f64]; 3],
-    state: &mut State,
+    h2: f64,
+    omega: f64,
+    nm: &[f64],
+    state: &State,
     b: &mut Buffers,
-) -> bool {
-    let (h2, h6) = (0.5 * h, h / 6.0);
+) {
     let len = padded_len(tl.n);
     let Buffers {
         lip,
@@ -299,12 +298,11 @@ fn step_kernel<V: Lanes, M: Mu, const E: bool>(
         body: mb,
     } = b;
     let body = &tl.body;
-    // Stage 1 at the state.
     {
         let s = StageView {
             tl,
-            omega: omega[0],
-            nm: nm[0],
+            omega,
+            nm,
             x: &state.x.all()[..len],
             v: &state.v.all()[..len],
         };
@@ -319,76 +317,115 @@ fn step_kernel<V: Lanes, M: Mu, const E: bool>(
     if E {
         mb.power = body.damping_power(&state.p);
     }
-    // Stages 2 (from a into b) and 3 (from b into a).
-    for (hc, from_a) in [(h2, true), (h, false)] {
-        let ModalStages {
-            qa,
-            pa,
-            qb,
-            pb,
-            sq,
-            sp,
-        } = &mut *ms;
-        let (qs, ps, qn, pn) = if from_a {
-            (&*qa, &*pa, qb, pb)
+}
+
+/// Stage 2 (`from_a`: from stage a into b) or 3 (from b into a) of a step of `hc`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn stage23<V: Lanes, M: Mu, const E: bool>(
+    law: &M,
+    tl: &TwoLayer,
+    hc: f64,
+    from_a: bool,
+    omega: f64,
+    nm: &[f64],
+    state: &State,
+    b: &mut Buffers,
+) {
+    let len = padded_len(tl.n);
+    let Buffers {
+        lip,
+        stages: ms,
+        body: mb,
+    } = b;
+    let body = &tl.body;
+    let ModalStages {
+        qa,
+        pa,
+        qb,
+        pb,
+        sq,
+        sp,
+    } = &mut *ms;
+    let (qs, ps, qn, pn) = if from_a {
+        (&*qa, &*pa, qb, pb)
+    } else {
+        (&*qb, &*pb, qa, pa)
+    };
+    {
+        let LipBufs {
+            xa,
+            va,
+            xb,
+            vb,
+            ax,
+            av,
+            pw,
+            pd,
+            ..
+        } = &mut *lip;
+        let ((xs, vs), (xn, vn)) = if from_a {
+            ((&*xa, &*va), (xb, vb))
         } else {
-            (&*qb, &*pb, qa, pa)
+            ((&*xb, &*vb), (xa, va))
         };
-        {
-            let LipBufs {
-                xa,
-                va,
-                xb,
-                vb,
-                ax,
-                av,
-                pw,
-                pd,
-                ..
-            } = &mut *lip;
-            let ((xs, vs), (xn, vn)) = if from_a {
-                ((&*xa, &*va), (xb, vb))
-            } else {
-                ((&*xb, &*vb), (xa, va))
-            };
-            let s = StageView {
-                tl,
-                omega: omega[1],
-                nm: nm[1],
-                x: &xs.all()[..len],
-                v: &vs.all()[..len],
-            };
-            let mut sums = Sums {
-                ax: ax.all_mut(),
-                av: av.all_mut(),
-                pw: pw.all_mut(),
-                pd: pd.all_mut(),
-            };
-            let mut pull = pull_at(tl, qs, ps, mb);
-            pass23::<V, M, E>(
-                law,
-                &s,
-                hc,
-                state.x.all(),
-                state.v.all(),
-                xn.all_mut(),
-                vn.all_mut(),
-                &mut sums,
-                &mut pull,
-            );
-        }
-        stage_accel(tl, qs, ps, mb);
-        advance(&state.q, hc, ps, qn);
-        advance(&state.p, hc, &mb.pdot, pn);
-        for k in 0..body.count() {
-            sq[k] = 2.0_f64.mul_add(ps[k], sq[k]);
-            sp[k] = 2.0_f64.mul_add(mb.pdot[k], sp[k]);
-        }
-        if E {
-            mb.power = 2.0_f64.mul_add(body.damping_power(ps), mb.power);
-        }
+        let s = StageView {
+            tl,
+            omega,
+            nm,
+            x: &xs.all()[..len],
+            v: &vs.all()[..len],
+        };
+        let mut sums = Sums {
+            ax: ax.all_mut(),
+            av: av.all_mut(),
+            pw: pw.all_mut(),
+            pd: pd.all_mut(),
+        };
+        let mut pull = pull_at(tl, qs, ps, mb);
+        pass23::<V, M, E>(
+            law,
+            &s,
+            hc,
+            state.x.all(),
+            state.v.all(),
+            xn.all_mut(),
+            vn.all_mut(),
+            &mut sums,
+            &mut pull,
+        );
     }
-    // Stage 4 at a.
+    stage_accel(tl, qs, ps, mb);
+    advance(&state.q, hc, ps, qn);
+    advance(&state.p, hc, &mb.pdot, pn);
+    for k in 0..body.count() {
+        sq[k] = 2.0_f64.mul_add(ps[k], sq[k]);
+        sp[k] = 2.0_f64.mul_add(mb.pdot[k], sp[k]);
+    }
+    if E {
+        mb.power = 2.0_f64.mul_add(body.damping_power(ps), mb.power);
+    }
+}
+
+/// Stage 4 at stage a: the new state and (energy) the work. Returns whether it is finite.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn stage4<V: Lanes, M: Mu, const E: bool>(
+    law: &M,
+    tl: &TwoLayer,
+    h6: f64,
+    omega: f64,
+    nm: &[f64],
+    state: &mut State,
+    b: &mut Buffers,
+) -> bool {
+    let len = padded_len(tl.n);
+    let Buffers {
+        lip,
+        stages: ms,
+        body: mb,
+    } = b;
+    let body = &tl.body;
     let (qs, ps) = (&ms.qa, &ms.pa);
     let finite = {
         let LipBufs {
@@ -404,8 +441,8 @@ fn step_kernel<V: Lanes, M: Mu, const E: bool>(
         } = &mut *lip;
         let s = StageView {
             tl,
-            omega: omega[2],
-            nm: nm[2],
+            omega,
+            nm,
             x: &xa.all()[..len],
             v: &va.all()[..len],
         };
@@ -432,6 +469,25 @@ fn step_kernel<V: Lanes, M: Mu, const E: bool>(
     }
     // Ghost and phantom lanes stay exactly zero (zero coefficients): `finite` is the nodes'.
     finite && all_finite(&state.q) && all_finite(&state.p)
+}
+
+/// One RK4 step of size `h`: `omega` and the padded per-lip-mass forces `nm` at `t`,
+/// `t + h/2`, `t + h`. Returns whether the new state is finite.
+#[inline(always)]
+fn step_kernel<V: Lanes, M: Mu, const E: bool>(
+    law: &M,
+    tl: &TwoLayer,
+    h: f64,
+    omega: [f64; 3],
+    nm: [&[f64]; 3],
+    state: &mut State,
+    b: &mut Buffers,
+) -> bool {
+    let (h2, h6) = (0.5 * h, h / 6.0);
+    stage1::<V, M, E>(law, tl, h2, omega[0], nm[0], state, b);
+    stage23::<V, M, E>(law, tl, h2, true, omega[1], nm[1], state, b);
+    stage23::<V, M, E>(law, tl, h, false, omega[1], nm[1], state, b);
+    stage4::<V, M, E>(law, tl, h6, omega[2], nm[2], state, b)
 }
 
 dispatch_kernel! {

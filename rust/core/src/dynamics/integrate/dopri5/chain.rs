@@ -358,6 +358,23 @@ fn try_step<M: Mu, const E: bool>(
     stage_pass!(3);
     stage_pass!(4);
     stage_pass!(5);
+    final_pass::<M, E>(law, nc, inp, b, t, h, pw)
+}
+
+/// The seventh pass of a step (FSAL): the new state's rates and the error norm.
+fn final_pass<M: Mu, const E: bool>(
+    law: &M,
+    nc: &NodeConsts,
+    inp: &mut Inputs<'_>,
+    b: &mut StepBufs,
+    t: f64,
+    h: f64,
+    pw: &mut [(f64, f64); 7],
+) -> LastPass {
+    let isa = inp.p.isa;
+    let m = inp.p.chain.m;
+    let StepBufs { x, v, xs, kx, kv } = b;
+    let (x, v) = (x.all(), v.all());
     let omega = inp.at(t + C[6] * h);
     let pin = PassIn {
         nc,

@@ -242,87 +242,146 @@ fn push_samples<S: Stepper>(
     }
 }
 
+/// The step-size controller's state between steps (MATLAB ode45's).
+struct Control {
+    t: f64,
+    t_final: f64,
+    hmax: f64,
+    absh: f64,
+    done: bool,
+    accepted: usize,
+    rejected: usize,
+    /// Tries between cancellation polls.
+    block: u64,
+}
+
+/// ode45's error exponent.
+const POW: f64 = 0.2;
+
+impl Control {
+    /// The next step to try and the smallest allowed at `t`; the last one lands on `t_final`.
+    fn next_step(&mut self) -> (f64, f64) {
+        let hmin = 16.0 * eps_at(self.t);
+        self.absh = self.hmax.min(self.absh.max(hmin));
+        let mut h = self.absh;
+        if 1.1 * self.absh >= (self.t_final - self.t).abs() {
+            h = self.t_final - self.t;
+            self.absh = h.abs();
+            self.done = true;
+        }
+        (h, hmin)
+    }
+
+    /// Before a try: the step limit and (every `block` tries) the cancellation token.
+    fn check_try(&self, p: &Prepared<'_>) -> Result<()> {
+        let tried = (self.accepted + self.rejected) as u64;
+        if tried >= p.max_steps {
+            return Err(Error::StepLimit {
+                t: self.t,
+                t_end: self.t_final,
+                steps: tried,
+                rejected: self.rejected as u64,
+                max_steps: p.max_steps,
+            });
+        }
+        if tried.is_multiple_of(self.block) {
+            cancel::poll(
+                p.cancel,
+                "simulate (dopri5, microseconds of simulated time)",
+                (self.t * 1e6) as u64,
+                (self.t_final * 1e6) as u64,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// After a failed try: a smaller step (or the error that no step is small enough).
+    fn shrink(&mut self, err: f64, hmin: f64, first_failure: bool) -> Result<f64> {
+        self.rejected += 1;
+        if self.absh <= hmin {
+            return Err(Error::StepSizeTooSmall {
+                t: self.t,
+                h: self.absh,
+                h_min: hmin,
+            });
+        }
+        self.absh = if first_failure {
+            hmin.max(self.absh * 0.1_f64.max(0.8 * err.powf(-POW)))
+        } else {
+            hmin.max(0.5 * self.absh)
+        };
+        self.done = false;
+        Ok(self.absh)
+    }
+
+    /// After an accepted step without failures: the next step from its error.
+    fn grow(&mut self, err: f64) {
+        let temp = 1.25 * err.powf(POW);
+        if temp > 0.2 {
+            self.absh /= temp;
+        } else {
+            self.absh *= 5.0;
+        }
+    }
+}
+
+/// Try steps from `c.t` until one passes the error test: `(t_new, h, err, no_failure)`.
+fn accepted_step<S: Stepper>(
+    p: &Prepared<'_>,
+    stepper: &mut S,
+    c: &mut Control,
+) -> Result<(f64, f64, f64, bool)> {
+    let (mut h, hmin) = c.next_step();
+    let mut nofailed = true;
+    loop {
+        c.check_try(p)?;
+        let t_new = if c.done { c.t_final } else { c.t + h };
+        h = t_new - c.t;
+        let last = stepper.try_step(c.t, h);
+        if last.err > 1.0 {
+            h = c.shrink(last.err, hmin, nofailed)?;
+            nofailed = false;
+            continue;
+        }
+        if !last.finite {
+            if let Some(e) = stepper.new_state_error(t_new) {
+                return Err(e);
+            }
+        }
+        return Ok((t_new, h, last.err, nofailed));
+    }
+}
+
 /// Drive `stepper` over the whole interval; returns (accepted, rejected) steps.
 pub(crate) fn drive<S: Stepper>(
     p: &Prepared<'_>,
     stepper: &mut S,
     sink: &mut Sink<'_>,
 ) -> Result<(usize, usize)> {
-    let pow = 0.2;
     let t_final = p.sample_time(p.samples);
     let hmax = 0.1 * t_final;
     stepper.start(sink);
-    let mut absh = initial_step(p, stepper, hmax);
-    let mut t = 0.0_f64;
+    let mut c = Control {
+        t: 0.0,
+        t_final,
+        hmax,
+        absh: initial_step(p, stepper, hmax),
+        done: false,
+        accepted: 0,
+        rejected: 0,
+        block: poll_block(p.problem.radius.len()) as u64,
+    };
     let mut energy = (0.0, 0.0);
-    let block = poll_block(p.problem.radius.len()) as u64;
-    let (mut next_sample, mut accepted, mut rejected) = (1usize, 0usize, 0usize);
-    let mut done = false;
-    while !done {
-        let hmin = 16.0 * eps_at(t);
-        absh = hmax.min(absh.max(hmin));
-        let mut h = absh;
-        if 1.1 * absh >= (t_final - t).abs() {
-            h = t_final - t;
-            absh = h.abs();
-            done = true;
-        }
-        let mut nofailed = true;
-        let (t_new, err) = loop {
-            let tried = (accepted + rejected) as u64;
-            if tried >= p.max_steps {
-                return Err(Error::StepLimit {
-                    t,
-                    t_end: t_final,
-                    steps: tried,
-                    rejected: rejected as u64,
-                    max_steps: p.max_steps,
-                });
-            }
-            if tried.is_multiple_of(block) {
-                cancel::poll(
-                    p.cancel,
-                    "simulate (dopri5, microseconds of simulated time)",
-                    (t * 1e6) as u64,
-                    (t_final * 1e6) as u64,
-                )?;
-            }
-            let t_new = if done { t_final } else { t + h };
-            h = t_new - t;
-            let last = stepper.try_step(t, h);
-            if last.err > 1.0 {
-                rejected += 1;
-                if absh <= hmin {
-                    return Err(Error::StepSizeTooSmall {
-                        t,
-                        h: absh,
-                        h_min: hmin,
-                    });
-                }
-                if nofailed {
-                    nofailed = false;
-                    absh = hmin.max(absh * 0.1_f64.max(0.8 * last.err.powf(-pow)));
-                } else {
-                    absh = hmin.max(0.5 * absh);
-                }
-                h = absh;
-                done = false;
-                continue;
-            }
-            if !last.finite {
-                if let Some(e) = stepper.new_state_error(t_new) {
-                    return Err(e);
-                }
-            }
-            break (t_new, last.err);
-        };
-        accepted += 1;
+    let mut next_sample = 1usize;
+    loop {
+        let (t_new, h, err, nofailed) = accepted_step(p, stepper, &mut c)?;
+        c.accepted += 1;
         let energy_new = if p.energy {
             energy_after(stepper, energy, h, &A[6])
         } else {
             energy
         };
-        let span = (t, h, t_new);
+        let span = (c.t, h, t_new);
         push_samples(
             p,
             stepper,
@@ -331,20 +390,15 @@ pub(crate) fn drive<S: Stepper>(
             span,
             (energy, energy_new),
         );
-        if done {
+        if c.done {
             break;
         }
         if nofailed {
-            let temp = 1.25 * err.powf(pow);
-            if temp > 0.2 {
-                absh /= temp;
-            } else {
-                absh *= 5.0;
-            }
+            c.grow(err);
         }
-        t = t_new;
+        c.t = t_new;
         stepper.accept();
         energy = energy_new;
     }
-    Ok((accepted, rejected))
+    Ok((c.accepted, c.rejected))
 }
