@@ -54,22 +54,30 @@ pub fn rk4_limit(chain: &Chain, law: &FrictionLaw, n_max: f64) -> StabilityLimit
     let rate = delta_lo.abs().max(delta_hi.abs()) / chain.m;
     let omega_max = chain.omega_max();
     let zeta_max = delta_hi / (2.0 * (chain.m * chain.k).sqrt());
-    let radius = if zeta_max <= LIGHT_DAMPING {
-        RK4_LIGHT_RADIUS
-    } else {
-        RK4_LEFT_RADIUS
-    };
-    let dt_osc = radius / omega_max;
-    let dt_real = if rate > 0.0 {
-        RK4_REAL_RADIUS / rate
-    } else {
-        f64::INFINITY
-    };
-    StabilityLimit {
-        dt_max: dt_osc.min(dt_real),
-        omega_max,
-        rate,
-        zeta_max,
+    StabilityLimit::from_bounds(omega_max, rate, zeta_max)
+}
+
+impl StabilityLimit {
+    /// The RK4 step limit of eigenvalues bounded by `omega_max` (rad/s), a real rate `rate`
+    /// (1/s) and a damping ratio `zeta_max` (the chain's and the two-layer blade's alike).
+    pub(crate) fn from_bounds(omega_max: f64, rate: f64, zeta_max: f64) -> StabilityLimit {
+        let radius = if zeta_max <= LIGHT_DAMPING {
+            RK4_LIGHT_RADIUS
+        } else {
+            RK4_LEFT_RADIUS
+        };
+        let dt_osc = radius / omega_max;
+        let dt_real = if rate > 0.0 {
+            RK4_REAL_RADIUS / rate
+        } else {
+            f64::INFINITY
+        };
+        StabilityLimit {
+            dt_max: dt_osc.min(dt_real),
+            omega_max,
+            rate,
+            zeta_max,
+        }
     }
 }
 

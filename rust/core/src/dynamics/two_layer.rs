@@ -22,9 +22,7 @@ use crate::dynamics::body::modal::{Keep, Modes};
 use crate::dynamics::body::{Body, TwoLayerModel};
 use crate::dynamics::chain::{padded_len, LipParams, NodeBuf, PAD};
 use crate::dynamics::friction::{FrictionLaw, Mu};
-use crate::dynamics::stability::{
-    StabilityLimit, LIGHT_DAMPING, RK4_LEFT_RADIUS, RK4_LIGHT_RADIUS, RK4_REAL_RADIUS,
-};
+use crate::dynamics::stability::StabilityLimit;
 use crate::error::Result;
 use crate::kernels::lanes::Lanes;
 
@@ -252,23 +250,7 @@ impl TwoLayer {
         } else {
             f64::INFINITY
         };
-        let radius = if zeta_max <= LIGHT_DAMPING {
-            RK4_LIGHT_RADIUS
-        } else {
-            RK4_LEFT_RADIUS
-        };
-        let dt_osc = radius / omega_max;
-        let dt_real = if rate > 0.0 {
-            RK4_REAL_RADIUS / rate
-        } else {
-            f64::INFINITY
-        };
-        StabilityLimit {
-            dt_max: dt_osc.min(dt_real),
-            omega_max,
-            rate,
-            zeta_max,
-        }
+        StabilityLimit::from_bounds(omega_max, rate, zeta_max)
     }
 
     /// Gershgorin bounds of the mass-scaled stiffness and damping (with the friction slope's
