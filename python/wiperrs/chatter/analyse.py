@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 
 def _modes(modes: Any, n_nodes: int) -> int | None:
     """``None`` (all) or a count of rightmost modes: at most every eigenvalue of both layers
-    of ``n_nodes`` nodes, each pair counted once (``4 n``)."""
+    of ``n_nodes`` nodes with every body mode kept, each pair counted once (``4 n``)."""
     return None if modes is None else integer_at_least("modes", modes, 1, 4 * n_nodes)
 
 
@@ -89,15 +89,18 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
     body, support
         A :class:`~wiperrs.Body` carrying the lip (``None``: the paper's chain) and where the
         arm holds it, ``(s_start, s_end)`` in m along the blade from the heel (required with
-        a body). With a body the analysis is of the two-layer blade: ``lip`` is the lip tip
-        on its hinge (:meth:`wiperrs.Lip.reference`), the eigenvalues are those of both
-        layers (4 per node; every one by a dense solve up to 320 nodes), the mode shapes the
-        lip's part, ``node_damping`` the lip's tie damping with friction. The rightmost
-        modes come from shift-invert Arnoldi where an argument-principle count certifies
-        them (only on toy blades today), else from the dense solve (about 2.5 s at 308
-        nodes); beyond 320 nodes the analysis is refused. Whenever the blade is stable the
-        rightmost are the body's mesh bending modes, which share one decay rate near
-        ``-(c_b + c_l) / (2 m_b)`` up to MHz.
+        a body). With a body the analysis is of the two-layer blade as the integrators run
+        it: ``lip`` is the lip tip on its hinge (:meth:`wiperrs.Lip.reference`), the body in
+        its undamped modes below ``body.mode_cutoff`` (``math.inf``: every mode of the
+        nodal body). The eigenvalues are those of both layers (one per lip node and kept
+        mode and pair, each pair counted once), the mode shapes the lip's part,
+        ``body_shape`` the body's nodal part, ``node_damping`` the lip's tie damping with
+        friction. The rightmost modes come from shift-invert Arnoldi where an
+        argument-principle count certifies them (blades of up to 16 nodes), else from the
+        dense solve of the whole spectrum (``solver == "dense"``): at 308 nodes with the
+        reference's 5 kHz cutoff (12 kept modes) a solve of order 640, about 4 times
+        faster than the nodal body's order 1232. Refused beyond 320 nodes with every mode
+        kept, or 640 nodes plus kept modes.
 
     Examples
     --------

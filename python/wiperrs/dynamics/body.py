@@ -79,7 +79,8 @@ class Body:
         highest bending modes of a 2 mm mesh ring near 4 MHz, where no rail is an
         Euler–Bernoulli beam any more, and would force a 1e-7 s step; those above the cutoff
         respond quasi-statically to the lip and are left out. ``math.inf`` keeps every mode
-        (the full nodal model). The linear stability analysis always uses every mode.
+        (the full nodal model). The linear stability analysis (:mod:`wiperrs.chatter`) uses
+        the same kept modes, so it predicts what the integrators run.
     """
 
     mass: float

@@ -32,11 +32,20 @@ fn main() {
         support: (0.295, 0.355),
         mode_cutoff: f64::INFINITY,
     };
+    // Every body mode (the nodal body, banded) and the modes below 5 kHz (the reference's
+    // `Body.mode_cutoff`, the model the integrators run).
+    let bodies = [
+        Body {
+            mode_cutoff: 5e3,
+            ..body
+        },
+        body,
+    ];
     let radius: Vec<f64> = (0..n).map(|i| 0.12 + i as f64 * ds).collect();
     let force: Vec<f64> = (0..n)
         .map(|i| 15.0 * ds * if i == 0 || i == n - 1 { 0.5 } else { 1.0 })
         .collect();
-    for omega in [1.0, 1.5, 2.36] {
+    for (body, omega) in bodies.iter().flat_map(|b| [1.0, 1.5, 2.36].map(|w| (b, w))) {
         let problem = Sliding {
             lip,
             node_length: ds,
@@ -57,14 +66,15 @@ fn main() {
             let mut last = None;
             for _ in 0..runs {
                 let t = Instant::now();
-                last = Some(analyse_two_layer(&problem, &body, &options, None).unwrap());
+                last = Some(analyse_two_layer(&problem, body, &options, None).unwrap());
                 times.push(t.elapsed().as_secs_f64());
             }
             times.sort_by(f64::total_cmp);
             let s = last.unwrap();
             println!(
-                "omega {omega:4} rad/s, {name:11}: {:8.1} ms  solver {:?}, certified {}, \
-                 sigma_max {:.4} 1/s at {:.4} Hz",
+                "cutoff {:6} Hz, omega {omega:4} rad/s, {name:11}: {:8.2} ms  solver {:?}, \
+                 certified {}, sigma_max {:.4} 1/s at {:.4} Hz",
+                body.mode_cutoff,
                 1e3 * times[times.len() / 2],
                 s.solver,
                 s.certified,

@@ -312,24 +312,156 @@ fn deviation(a: &wiperrs_core::Trajectory, b: &wiperrs_core::Trajectory) -> Vec<
 /// Where the growth is measured (s): after the kick's first period.
 const T1: f64 = 0.002;
 
+/// The body modes kept below `cutoff` Hz, computed here by a dense symmetric solve (not the
+/// core's Sturm bisection): mass-normalised columns `Phi` of the body's `K_yy` less the
+/// tie, with `M_yy`.
+fn kept_modes(c: &Case, body: &Body, cutoff: f64) -> DMatrix<f64> {
+    let (m, _, k) = matrices(c, body);
+    let n = c.n;
+    let tie = c.lip.stiffness * c.ds;
+    let mut kb = k.view((n, n), (n, n)).into_owned();
+    for i in 0..n {
+        kb[(i, i)] -= tie;
+    }
+    let s: Vec<f64> = (0..n).map(|i| 1.0 / m[(n + i, n + i)].sqrt()).collect();
+    let a = DMatrix::from_fn(n, n, |i, j| s[i] * kb[(i, j)] * s[j]);
+    let eig = a.symmetric_eigen();
+    let w2 = (2.0 * std::f64::consts::PI * cutoff).powi(2);
+    let keep: Vec<usize> = (0..n).filter(|&j| eig.eigenvalues[j] <= w2).collect();
+    DMatrix::from_fn(n, keep.len(), |i, j| s[i] * eig.eigenvectors[(i, keep[j])])
+}
+
+/// `M`, `C`, `K` of the lip on the kept modes: the Galerkin projection `T^T A T` of the
+/// nodal matrices with `T = diag(I, Phi)`.
+fn reduced_matrices(c: &Case, body: &Body, cutoff: f64) -> [DMatrix<f64>; 3] {
+    let phi = kept_modes(c, body, cutoff);
+    let (n, nb) = (c.n, phi.ncols());
+    let mut t = DMatrix::zeros(2 * n, n + nb);
+    t.view_mut((0, 0), (n, n))
+        .copy_from(&DMatrix::identity(n, n));
+    t.view_mut((n, n), (n, nb)).copy_from(&phi);
+    let (m, cm, k) = matrices(c, body);
+    [&m, &cm, &k].map(|a| t.transpose() * a * &t)
+}
+
+/// Every eigenvalue (Im >= 0) of the companion of `(M, C, K)`.
+fn companion_eigenvalues([m, cm, k]: &[DMatrix<f64>; 3]) -> Vec<(f64, f64)> {
+    let d = m.nrows();
+    let minv = m.clone().try_inverse().unwrap();
+    let w0 = (0..d)
+        .map(|i| k[(i, i)] / m[(i, i)])
+        .fold(1.0, f64::max)
+        .sqrt();
+    let mut a = DMatrix::zeros(2 * d, 2 * d);
+    a.view_mut((0, d), (d, d))
+        .copy_from(&(DMatrix::identity(d, d) * w0));
+    a.view_mut((d, 0), (d, d)).copy_from(&(-&minv * k / w0));
+    a.view_mut((d, d), (d, d)).copy_from(&(-&minv * cm));
+    a.complex_eigenvalues()
+        .iter()
+        .filter(|z| z.im >= 0.0)
+        .map(|z| (z.re, z.im))
+        .collect()
+}
+
 #[test]
-fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
+fn on_the_kept_body_modes_the_spectrum_equals_an_independent_dense_solve() {
+    // A finite cutoff: the analysis is of the model the integrators run, the lip on the
+    // body's modes below it (fewer than the nodes), not of the nodal body.
+    for omega in [1.0, 5.0] {
+        let c = Case::new(40, omega);
+        let mut b = body();
+        b.mode_cutoff = 5e3;
+        let s = c.analyse(&b, Which::All);
+        let want = companion_eigenvalues(&reduced_matrices(&c, &b, 5e3));
+        let kept = want.len() - c.n; // pairs once: n + kept when every root is complex
+        assert!(kept > 2 && kept < c.n, "kept {kept}");
+        let got = eigen(&s);
+        let roots =
+            |v: &[(f64, f64)]| -> usize { v.iter().map(|z| if z.1 == 0.0 { 1 } else { 2 }).sum() };
+        assert_eq!(roots(&got), roots(&want), "omega {omega}");
+        assert!(worst_match(&want, &got) < 1e-6, "omega {omega}: one missed");
+        let mut strict = 0;
+        for (m, &z) in s.modes.iter().zip(&got) {
+            let rel = worst_match(&[z], &want);
+            let norm = (z.0 * z.0 + z.1 * z.1).sqrt().max(1.0);
+            assert!(
+                rel <= 1e-9 || rel * norm <= 10.0 * m.error_bound,
+                "{z:?}: {rel:e} (bound {:e})",
+                m.error_bound
+            );
+            strict += usize::from(rel <= 1e-9);
+        }
+        assert!(
+            strict * 10 >= 9 * got.len(),
+            "omega {omega}: {strict} of {}",
+            got.len()
+        );
+        // The body's nodal shape is Phi q: a held body's modes show no body motion; here
+        // the rightmost mode moves both layers.
+        assert_eq!(s.modes[0].body_shape_re.len(), c.n);
+    }
+}
+
+#[test]
+fn on_the_kept_body_modes_the_rightmost_are_certified_on_a_small_blade() {
+    let c = Case::new(12, 1.5);
+    let mut b = body();
+    b.mode_cutoff = 2e4;
+    let right = c.analyse(&b, Which::Rightmost(4));
+    let want = {
+        let mut v = companion_eigenvalues(&reduced_matrices(&c, &b, 2e4));
+        v.sort_by(|a, b| b.0.total_cmp(&a.0));
+        v
+    };
+    let got = eigen(&right);
+    for j in 0..4 {
+        let rel = worst_match(&got[j..=j], &want[j..=j]);
+        assert!(
+            rel < 1e-9,
+            "mode {j}: {:?} vs {:?}: {rel:e}",
+            got[j],
+            want[j]
+        );
+    }
+    // Counted and certified: the shift-invert path, not the dense fallback.
+    assert_eq!(right.solver, Solver::ShiftInvert);
+    assert!(right.certified);
+}
+
+/// Steady sliding of both layers: the lip's `x*` and the body's nodal `y*` of `K z* = F`
+/// (`K` the nodal matrix, or on the kept modes `T^T K T` with `y* = Phi q*`).
+fn steady(c: &Case, b: &Body) -> (Vec<f64>, Vec<f64>) {
+    let n = c.n;
+    let law = FrictionLaw::makkar_reference();
+    let load = |d: usize| {
+        let mut f = nalgebra::DVector::zeros(d);
+        for i in 0..n {
+            f[i] = law.mu(c.omega * c.radius[i]) * c.force[i];
+        }
+        f
+    };
+    if b.mode_cutoff.is_infinite() {
+        let (_, _, k) = matrices(c, b);
+        let z = k.lu().solve(&load(2 * n)).unwrap();
+        return (0..n).map(|i| (z[i], z[n + i])).unzip();
+    }
+    let phi = kept_modes(c, b, b.mode_cutoff);
+    let [_, _, k] = reduced_matrices(c, b, b.mode_cutoff);
+    let z = k.lu().solve(&load(n + phi.ncols())).unwrap();
+    let y = &phi * z.rows(n, phi.ncols());
+    ((0..n).map(|i| z[i]).collect(), y.iter().copied().collect())
+}
+
+/// The growth of a small kick along the rightmost mode in the RK4 integrator against the
+/// analysis's growth rate, on `b` (every body mode, or those below its cutoff).
+fn growth_check(b: Body) {
     let n = 40;
     let c = Case::new(n, 1.0);
-    let mut b = body();
-    b.mode_cutoff = f64::INFINITY; // the integrator keeps every body mode, as the analysis
     let s = c.analyse(&b, Which::Rightmost(2));
     let (sigma, second) = (s.modes[0].growth_rate, s.modes[1].growth_rate);
     assert!(sigma > 1000.0 && second < 0.75 * sigma, "{sigma} {second}");
-    // Steady sliding of both layers from the matrices built here: K z* = (mu N, 0).
-    let (_, _, k) = matrices(&c, &b);
-    let law = FrictionLaw::makkar_reference();
-    let mut f = nalgebra::DVector::zeros(2 * n);
-    for i in 0..n {
-        f[i] = law.mu(c.omega * c.radius[i]) * c.force[i];
-    }
-    let z = k.lu().solve(&f).unwrap();
-    let (xs, ys): (Vec<f64>, Vec<f64>) = (0..n).map(|i| (z[i], z[n + i])).unzip();
+    let (xs, ys) = steady(&c, &b);
     let xrel = xs
         .iter()
         .zip(&s.steady_state)
@@ -351,6 +483,7 @@ fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
     };
     let (x0, v0) = start(&m0.shape_re, &m0.shape_im, &xs);
     let (y0, w0) = start(&m0.body_shape_re, &m0.body_shape_im, &ys);
+    let law = FrictionLaw::makkar_reference();
     let mut problem = Problem {
         lip: c.lip,
         node_length: c.ds,
@@ -392,6 +525,21 @@ fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
     );
     // Still small: the linearisation holds (slip speed change well under V).
     assert!(peak(t2) < 1e-6);
+}
+
+#[test]
+fn a_small_perturbation_grows_at_the_rightmost_growth_rate() {
+    let mut b = body();
+    b.mode_cutoff = f64::INFINITY; // the integrator keeps every body mode, as the analysis
+    growth_check(b);
+}
+
+#[test]
+fn on_the_kept_body_modes_a_small_perturbation_grows_at_their_growth_rate() {
+    // The integrator and the analysis both on the modes below 5 kHz (fewer than the nodes).
+    let mut b = body();
+    b.mode_cutoff = 5e3;
+    growth_check(b);
 }
 
 #[test]

@@ -8,6 +8,12 @@
 //! eigenvalues are those of `det(lambda^2 M + lambda C + K) = 0` (4n of them). Conventions
 //! (pairs once, `f > 0`, order, shapes: the lip part, largest component 1) are the chain's.
 //!
+//! Two forms of the body ([`ops::Linear`]): with a finite [`Body::mode_cutoff`] keeping
+//! fewer modes than nodes, the body in those modes, as the integrators run it
+//! ([`crate::dynamics::two_layer`]; [`arrow`]: the lip's nodes then the modal coordinates,
+//! an arrow matrix factorised by blocks in O(n m^2)); otherwise the nodal body in the
+//! interleaved banded order below ([`band`]). The solvers are the same for both.
+//!
 //! Solvers:
 //! - [`Which::All`]: the dense real Schur of the `4n x 4n` first-order matrix ([`dense`]),
 //!   each eigenvalue then polished on the banded `P(lambda)` ([`arnoldi::refine`]);
@@ -35,25 +41,33 @@
 //!   mesh bending modes (all near `-(c_b + c_l) / (2 m_b)`, up to MHz), which no shift across
 //!   the lip's band finds, and a count along the box's 1e7 rad/s height passes every one.
 mod arnoldi;
+mod arrow;
 mod band;
 mod count;
 mod dense;
+mod ops;
 
 pub use dense::DENSE_MAX_NODES;
 
-use band::{BandLu, Pencil};
+use arrow::Arrow;
+use band::Pencil;
+use ops::{diagonal_roots, Factor, Linear};
 
 use super::qep::{normalise_max, C64};
-use super::{linearise, wanted, Mode, ModesOptions, Sliding, Solver, Stability, Which};
+use super::{linearise, wanted, Linearised, Mode, ModesOptions, Sliding, Solver, Stability, Which};
 use crate::alloc;
 use crate::cancel::Cancel;
 use crate::dynamics::body::{Body, TwoLayerModel};
+use crate::dynamics::two_layer::ModalBody;
 use crate::error::{Error, Result};
 
 /// The largest blade on which the count is tried before the dense fallback: beyond it the
-/// count does not fit its budget of determinant evaluations (measured: 12 nodes fit, 20 do
-/// not; the count's left edge passes every eigenvalue's height, O(n) evaluations of O(n)
-/// each), so trying would only add its cost (0.3 s at 308 nodes) to the dense solve's.
+/// count does not fit its budget of determinant evaluations, so trying would only add its
+/// cost to the dense solve's. Measured on the nodal body: 12 nodes fit, 20 do not (the
+/// count's left edge passes every eigenvalue's height, the mesh's bending modes up to MHz
+/// among them). On the body's kept modes at 308 nodes those are gone, but the line left of
+/// the 6th eigenvalue cuts the lip's band of several hundred eigenvalues near 300 Hz: 4000
+/// evaluations (1 s) reach 80 % of the left edge.
 const COUNT_MAX_NODES: usize = 16;
 
 /// Backward error the polished eigenpairs reach (rounding allows about `1e-16 * dim`).
@@ -74,45 +88,101 @@ pub fn analyse_two_layer(
     let friction: Vec<f64> = (0..n)
         .map(|i| lin.slope[i] * problem.normal_force[i])
         .collect();
-    let pencil = Pencil::new(&model, &friction)?;
-    let steady_state = steady_state(&pencil, problem, &lin.speed)?;
-    let found = eigenpairs(&pencil, &friction, &model, options.which, cancel)?;
-    let count = wanted(options.which, found.pairs.len())?;
-    if options.shapes {
-        alloc::check(
-            "mode shapes",
-            2 * count * n,
-            8,
-            "ask for fewer modes or no shapes",
-        )?;
+    let case = Case {
+        problem,
+        lin: &lin,
+        model: &model,
+        friction: &friction,
+        options,
+    };
+    if body.mode_cutoff.is_finite() {
+        let modal = ModalBody::new(&model, body.mode_cutoff)?;
+        if modal.count() < n {
+            check_dense_size(n + modal.count(), 2 * DENSE_MAX_NODES, MODAL_LIMIT)?;
+            let arrow = Arrow::new(&model, &modal, &friction)?;
+            let top = top_frequency(&modal, &model);
+            let shifts = diagonal_shifts(&arrow, options.which);
+            return case.solve(&arrow, (n <= COUNT_MAX_NODES, shifts), top, cancel);
+        }
     }
-    let modes = found.pairs[..count]
-        .iter()
-        .map(|p| mode(p, options.shapes))
+    check_dense_size(n, DENSE_MAX_NODES, NODAL_LIMIT)?;
+    let pencil = Pencil::new(&model, &friction)?;
+    let (bound, top) = (growth_bound(&friction, &model), lip_band_top(&model));
+    // Shifts on the right edge across the lip's band.
+    let ladder = (0..4)
+        .map(|j| C64::new(bound + 1.0, top * j as f64 / 3.0))
         .collect();
-    let node_damping: Vec<f64> = (0..n).map(|i| model.tie_c[i] + friction[i]).collect();
-    let regularised_below = problem.law.regularised_below();
-    Ok(Stability {
-        modes,
-        steady_state,
-        negative_damping: node_damping.iter().map(|&d| d < 0.0).collect(),
-        node_damping,
-        regularised: lin
-            .speed
-            .iter()
-            .map(|v| v.abs() < regularised_below)
-            .collect(),
-        friction_slope: lin.slope,
-        regularised_below,
-        solver: found.solver,
-        certified: found.certified,
-        sweeps: found.sweeps,
-    })
+    case.solve(&pencil, (n <= COUNT_MAX_NODES, ladder), top, cancel)
 }
 
-/// One reported mode of a polished pair.
-fn mode(p: &Polished, shapes: bool) -> Mode {
-    let z = p.lambda;
+/// What the analysis of one steady sliding reads.
+struct Case<'a> {
+    problem: &'a Sliding<'a>,
+    lin: &'a Linearised,
+    model: &'a TwoLayerModel,
+    friction: &'a [f64],
+    options: &'a ModesOptions,
+}
+
+impl Case<'_> {
+    /// The analysis on the linearisation `p`: `count` whether the shift-invert result may be
+    /// certified by the count, `shifts` where its search starts, `top` the highest frequency
+    /// its shifts must reach (rad/s).
+    fn solve<P: Linear>(
+        &self,
+        p: &P,
+        (count, shifts): (bool, Vec<C64>),
+        top: f64,
+        cancel: Option<&Cancel>,
+    ) -> Result<Stability> {
+        let (problem, lin, n) = (self.problem, self.lin, self.model.n);
+        let steady_state = steady_state(p, problem, &lin.speed)?;
+        let search = Search {
+            bound: growth_bound(self.friction, self.model),
+            top,
+            count,
+            shifts,
+        };
+        let found = eigenpairs(p, &search, self.options.which, cancel)?;
+        let wanted = wanted(self.options.which, found.pairs.len())?;
+        if self.options.shapes {
+            alloc::check(
+                "mode shapes",
+                4 * wanted * n,
+                8,
+                "ask for fewer modes or no shapes",
+            )?;
+        }
+        let modes = found.pairs[..wanted]
+            .iter()
+            .map(|pair| mode(p, pair, self.options.shapes))
+            .collect();
+        let node_damping: Vec<f64> = (0..n)
+            .map(|i| self.model.tie_c[i] + self.friction[i])
+            .collect();
+        let regularised_below = problem.law.regularised_below();
+        Ok(Stability {
+            modes,
+            steady_state,
+            negative_damping: node_damping.iter().map(|&d| d < 0.0).collect(),
+            node_damping,
+            regularised: lin
+                .speed
+                .iter()
+                .map(|v| v.abs() < regularised_below)
+                .collect(),
+            friction_slope: lin.slope.clone(),
+            regularised_below,
+            solver: found.solver,
+            certified: found.certified,
+            sweeps: found.sweeps,
+        })
+    }
+}
+
+/// One reported mode of a polished pair of `p`.
+fn mode<P: Linear>(p: &P, pair: &Polished, shapes: bool) -> Mode {
+    let z = pair.lambda;
     let parts = |v: &[C64]| -> (Vec<f64>, Vec<f64>) {
         (
             v.iter().map(|c| c.re).collect(),
@@ -121,7 +191,7 @@ fn mode(p: &Polished, shapes: bool) -> Mode {
     };
     let (mut lip, mut body) = (Vec::new(), Vec::new());
     if shapes {
-        lip = p.z.iter().step_by(2).copied().collect();
+        (lip, body) = p.split(&pair.z);
         let before = lip.iter().copied().find(|c| c.norm() > 0.0);
         normalise_max(&mut lip);
         // The factor normalise_max applied (1 / its pivot), from the first nonzero entry.
@@ -129,14 +199,14 @@ fn mode(p: &Polished, shapes: bool) -> Mode {
             (Some(b), Some(a)) => a / b,
             _ => C64::new(1.0, 0.0),
         };
-        body = p.z.iter().skip(1).step_by(2).map(|c| c * scale).collect();
+        body.iter_mut().for_each(|c| *c *= scale);
     }
     let ((shape_re, shape_im), (body_shape_re, body_shape_im)) = (parts(&lip), parts(&body));
     Mode {
         growth_rate: z.re,
         frequency: z.im / (2.0 * std::f64::consts::PI),
         damping_ratio: -z.re / z.norm(),
-        error_bound: p.bound,
+        error_bound: pair.bound,
         shape_re,
         shape_im,
         body_shape_re,
@@ -146,30 +216,21 @@ fn mode(p: &Polished, shapes: bool) -> Mode {
 
 /// The lip's steady displacement `x*` of `K z* = F` (NaN where `K` is singular: a body on
 /// no support has no steady state under a net force).
-fn steady_state(p: &Pencil, problem: &Sliding, speed: &[f64]) -> Result<Vec<f64>> {
-    let n = p.dim / 2;
+fn steady_state<P: Linear>(p: &P, problem: &Sliding, speed: &[f64]) -> Result<Vec<f64>> {
+    let n = speed.len();
     let mut mu = alloc::zeroed::<f64>("steady state", n, "use fewer nodes")?;
     problem.law.mu_into(speed, &mut mu)?;
-    let mut rhs = vec![C64::new(0.0, 0.0); p.dim];
-    for i in 0..n {
-        rhs[2 * i] = C64::new(mu[i] * problem.normal_force[i], 0.0);
-    }
-    let lu = BandLu::new(p, C64::new(0.0, 0.0), 0.0)?;
-    let scale = p.k[0].iter().fold(0.0_f64, |m, k| m.max(k.abs()));
-    if lu.smallest_pivot().is_nan() || lu.smallest_pivot() <= 1e-13 * scale {
+    let load: Vec<f64> = (0..n).map(|i| mu[i] * problem.normal_force[i]).collect();
+    let mut rhs = p.lip_load(&load);
+    let lu = p.factor(C64::new(0.0, 0.0), 0.0)?;
+    if lu.singular() {
         // K singular to rounding (no support: the blade is free to translate and rotate).
         return Ok(vec![f64::NAN; n]);
     }
     lu.solve(&mut rhs);
-    Ok((0..n)
-        .map(|i| {
-            let x = rhs[2 * i].re;
-            if x.is_finite() {
-                x
-            } else {
-                f64::NAN
-            }
-        })
+    let (x, _) = p.split(&rhs);
+    Ok(x.iter()
+        .map(|c| if c.re.is_finite() { c.re } else { f64::NAN })
         .collect())
 }
 
@@ -188,62 +249,61 @@ pub(crate) struct Polished {
     pub bound: f64,
 }
 
+/// Where the shift-invert search looks: no eigenvalue right of `bound` (1/s), frequencies
+/// up to `top` (rad/s), whether its result may be certified by the count, and its first
+/// shifts.
+struct Search {
+    bound: f64,
+    top: f64,
+    count: bool,
+    shifts: Vec<C64>,
+}
+
 /// The eigenpairs `which` asks for (see the module notes).
-fn eigenpairs(
-    p: &Pencil,
-    friction: &[f64],
-    model: &TwoLayerModel,
+fn eigenpairs<P: Linear>(
+    p: &P,
+    search: &Search,
     which: Which,
     cancel: Option<&Cancel>,
 ) -> Result<Found> {
-    let n = model.n;
-    match which {
-        Which::All => {
-            check_dense_size(n, "number of nodes")?;
-            let pairs = all_pairs(p, cancel)?;
-            Ok(Found {
-                pairs,
-                solver: Solver::Dense,
-                certified: false,
-                sweeps: 0,
-            })
-        }
-        Which::Rightmost(k) => {
-            // Beyond the dense size there is nothing to check the shift-invert result with,
-            // and uncounted it misses modes (at 308 nodes it finds 3 of the 6 rightmost).
-            check_dense_size(n, "number of nodes")?;
-            if n <= COUNT_MAX_NODES {
-                let right = rightmost(p, friction, model, k, cancel)?;
-                if right.certified {
-                    return Ok(right);
-                }
+    if let Which::Rightmost(k) = which {
+        if search.count {
+            let right = rightmost(p, search, k, cancel)?;
+            if right.certified {
+                return Ok(right);
             }
-            crate::cancel::poll(cancel, "two-layer eigenvalues (dense fallback)", 0, 1)?;
-            let pairs = all_pairs(p, cancel)?;
-            Ok(Found {
-                pairs,
-                solver: Solver::Dense,
-                certified: false,
-                sweeps: 0,
-            })
         }
+        crate::cancel::poll(cancel, "two-layer eigenvalues (dense fallback)", 0, 1)?;
     }
+    Ok(Found {
+        pairs: all_pairs(p, cancel)?,
+        solver: Solver::Dense,
+        certified: false,
+        sweeps: 0,
+    })
 }
 
-fn check_dense_size(n: usize, name: &'static str) -> Result<()> {
-    if n > DENSE_MAX_NODES {
+const NODAL_LIMIT: &str = "<= 320 nodes for the two-layer blade's stability with every body \
+                           mode kept (its dense solver; the shift-invert path is not reliable \
+                           beyond without it): a finite body mode_cutoff analyses the kept modes";
+const MODAL_LIMIT: &str = "nodes plus kept body modes <= 640 for the two-layer blade's \
+                           stability (its dense fallback)";
+
+/// Refuse a linearisation of order `dim` beyond `max` (the dense solver's size: beyond
+/// it there is nothing to check the shift-invert result with).
+fn check_dense_size(dim: usize, max: usize, allowed: &'static str) -> Result<()> {
+    if dim > max {
         return Err(Error::InvalidParameter {
-            name,
-            value: n as f64,
-            allowed: "<= 320 nodes for the two-layer blade's stability (its dense solver; \
-                      the shift-invert path is not reliable beyond without it)",
+            name: "number of nodes",
+            value: dim as f64,
+            allowed,
         });
     }
     Ok(())
 }
 
 /// Every eigenpair by the dense solver, each polished, in reporting order.
-fn all_pairs(p: &Pencil, cancel: Option<&Cancel>) -> Result<Vec<Polished>> {
+fn all_pairs<P: Linear>(p: &P, cancel: Option<&Cancel>) -> Result<Vec<Polished>> {
     let values = dense::eigenvalues(p)?;
     let mut pairs = Vec::with_capacity(values.len());
     for (done, &l) in values.iter().enumerate() {
@@ -267,7 +327,7 @@ fn all_pairs(p: &Pencil, cancel: Option<&Cancel>) -> Result<Vec<Polished>> {
             l
         };
         // What rounding alone allows: the first-order bound at a backward error of eps dim.
-        let eta = pair.backward.max(f64::EPSILON * p.dim as f64);
+        let eta = pair.backward.max(f64::EPSILON * p.dim() as f64);
         let bound = count::error_estimate(p, lambda, &pair.z, eta);
         pairs.push(Polished {
             lambda: conj_up(lambda),
@@ -290,9 +350,9 @@ fn conj_up(l: C64) -> C64 {
 
 /// An approximate eigenvector of `P(l)` by two steps of inverse iteration from a generic
 /// start.
-fn start_vector(p: &Pencil, l: C64) -> Result<Vec<C64>> {
-    let lu = BandLu::new(p, l, f64::MIN_POSITIVE * 1e10)?;
-    let mut z: Vec<C64> = (0..p.dim)
+fn start_vector<P: Linear>(p: &P, l: C64) -> Result<Vec<C64>> {
+    let lu = p.factor(l, f64::MIN_POSITIVE * 1e10)?;
+    let mut z: Vec<C64> = (0..p.dim())
         .map(|i| {
             C64::new(
                 1.0 + 0.5 * (0.7 * i as f64).sin(),
@@ -322,32 +382,25 @@ fn sort(pairs: &mut [Polished]) {
 }
 
 /// The rightmost `k` by shift-invert Arnoldi, certified by the count (module notes).
-fn rightmost(
-    p: &Pencil,
-    friction: &[f64],
-    model: &TwoLayerModel,
+fn rightmost<P: Linear>(
+    p: &P,
+    search: &Search,
     k: usize,
     cancel: Option<&Cancel>,
 ) -> Result<Found> {
-    let bound = growth_bound(friction, model);
-    let top = lip_band_top(model);
-    let steps = (2 * k + 24).min(2 * p.dim);
-    // Pass 1: shifts on the right edge across the lip's band.
-    let ladder: Vec<C64> = (0..4)
-        .map(|j| C64::new(bound + 1.0, top * j as f64 / 3.0))
-        .collect();
+    let (bound, top) = (search.bound, search.top);
+    let steps = (2 * k + 24).min(2 * p.dim());
     let mut pairs = Vec::new();
-    harvest(p, &ladder, steps, k, &mut pairs, cancel)?;
+    harvest(p, &search.shifts, steps, k, &mut pairs, cancel)?;
     // Pass 2: shifts just right of the k-th found, at the frequencies of the found ones:
     // what decides the k-th place lies near that line.
     if let Some(kth) = pairs.get(k.min(pairs.len()).saturating_sub(1)) {
         let re = kth.lambda.re + 0.05 * (bound - kth.lambda.re).abs() + 1.0;
         let mut shifts: Vec<C64> = Vec::new();
         for q in pairs.iter().take(k) {
-            if shifts
-                .iter()
-                .all(|s| (s.im - q.lambda.im).abs() > 0.05 * top)
-            {
+            // Apart by 5 % of the band (of the frequency itself for low ones).
+            let apart = 0.05 * top.min(10.0 * q.lambda.im.abs() + 1.0);
+            if shifts.iter().all(|s| (s.im - q.lambda.im).abs() > apart) {
                 shifts.push(C64::new(re, q.lambda.im));
             }
         }
@@ -375,8 +428,8 @@ fn rightmost(
 
 /// Run Arnoldi about each shift and polish the most promising Ritz values into `pairs`
 /// (kept in reporting order): the `k + 8` rightmost not yet known.
-fn harvest(
-    p: &Pencil,
+fn harvest<P: Linear>(
+    p: &P,
     shifts: &[C64],
     steps: usize,
     k: usize,
@@ -416,7 +469,7 @@ fn weight(p: &Polished) -> usize {
 }
 
 /// Polish a Ritz pair and keep it if it converged and is new.
-fn add_pair(p: &Pencil, pairs: &mut Vec<Polished>, l: C64, z: Vec<C64>) -> Result<()> {
+fn add_pair<P: Linear>(p: &P, pairs: &mut Vec<Polished>, l: C64, z: Vec<C64>) -> Result<()> {
     let pair = arnoldi::refine(p, l, z, POLISHED, 10)?;
     if pair.backward > POLISHED {
         return Ok(());
@@ -457,4 +510,40 @@ fn lip_band_top(model: &TwoLayerModel) -> f64 {
         .map(|i| (model.tie_k[i] + 2.0 * model.kc * model.degree(i)) / model.lip_mass[i])
         .fold(0.0_f64, f64::max)
         .sqrt()
+}
+
+/// The highest frequency the modal analysis's shifts must reach (rad/s): the lip's band or
+/// the highest kept body mode with the tie's stiffness, whichever is higher.
+fn top_frequency(modal: &ModalBody, model: &TwoLayerModel) -> f64 {
+    let nb = modal.count();
+    (0..nb)
+        .map(|k| modal.kq[k * nb + k].max(0.0).sqrt())
+        .fold(lip_band_top(model), f64::max)
+}
+
+/// First shifts of the modal search: just right of the rightmost roots of the diagonal
+/// pencil ([`diagonal_roots`]: each lip node on its tie, each body mode on its own), one per
+/// neighbourhood, `k + 2` of them for the `k` rightmost (the lip's band, its roots side by
+/// side, takes one).
+fn diagonal_shifts<P: Linear>(p: &P, which: Which) -> Vec<C64> {
+    let k = match which {
+        Which::Rightmost(k) => k,
+        Which::All => return Vec::new(),
+    };
+    let mut roots: Vec<C64> = diagonal_roots(p).into_iter().map(|r| r[0]).collect();
+    roots.sort_by(|a, b| b.re.total_cmp(&a.re));
+    let mut shifts: Vec<C64> = Vec::new();
+    for z in roots {
+        if shifts.len() >= k + 2 {
+            break;
+        }
+        let s = z + C64::new(0.1 * z.re.abs() + 1.0, 0.0);
+        if shifts
+            .iter()
+            .all(|t| (t - s).norm() > 0.1 * (s.norm() + 1.0))
+        {
+            shifts.push(s);
+        }
+    }
+    shifts
 }

@@ -1,20 +1,20 @@
 //! Eigenvalues near a shift by shift-invert Arnoldi on the first-order form, and their
-//! refinement on the banded `P(lambda)`.
+//! refinement on `P(lambda)` (banded or modal: [`super::ops::Linear`]).
 //!
 //! With `A = [[0, I], [-M^-1 K, -M^-1 C]]`, `(A - s I)^-1 (u1, u2) = (w1, u1 + s w1)` where
-//! `P(s) w1 = -(M u2 + (C + s M) u1)`: one banded solve per Arnoldi step. An eigenvalue
+//! `P(s) w1 = -(M u2 + (C + s M) u1)`: one solve of the factorised `P(s)` per Arnoldi step. An eigenvalue
 //! `theta` of the Hessenberg matrix is `lambda = s + 1 / theta`; the Ritz vector's first
 //! half is the start of the refinement: inverse iteration on `P(lambda)` with the two-sided
 //! Rayleigh quotient (`z^T P(lambda) z = 0`, `P` complex symmetric), cubic near convergence.
 use nalgebra::DMatrix;
 
 use super::super::qep::C64;
-use super::band::{BandLu, Pencil};
+use super::ops::{Factor, Linear};
 use crate::cancel::Cancel;
 use crate::error::Result;
 
 /// A converged eigenpair: `lambda`, its vector `z` (of `P`, unit 2-norm) and the backward
-/// error `|P(lambda) z| / ((|lambda|^2 |M| + |lambda| |C| + |K|) |z|)`.
+/// error `|P(lambda) z| / |(|lambda|^2 |M| + |lambda| |C| + |K|) |z||` ([`backward_error`]).
 pub(crate) struct Pair {
     pub lambda: C64,
     pub z: Vec<C64>,
@@ -23,14 +23,14 @@ pub(crate) struct Pair {
 
 /// The Ritz values (as `lambda`) and the `z` part of their Ritz vectors of `steps`
 /// shift-invert Arnoldi steps about `s`.
-pub(crate) fn ritz(
-    p: &Pencil,
+pub(crate) fn ritz<P: Linear>(
+    p: &P,
     s: C64,
     steps: usize,
     cancel: Option<&Cancel>,
 ) -> Result<Vec<(C64, Vec<C64>)>> {
-    let dim = p.dim;
-    let lu = BandLu::new(p, s, f64::MIN_POSITIVE)?;
+    let dim = p.dim();
+    let lu = p.factor(s, f64::MIN_POSITIVE)?;
     let steps = steps.min(2 * dim);
     let mut basis: Vec<Vec<C64>> = Vec::with_capacity(steps + 1);
     // A fixed, generic start (no randomness: results are reproducible).
@@ -63,13 +63,14 @@ pub(crate) fn ritz(
 }
 
 /// `(A - s I)^-1 u` (see the module notes).
-fn apply(p: &Pencil, lu: &BandLu, s: C64, u: &[C64]) -> Vec<C64> {
-    let dim = p.dim;
+fn apply<P: Linear>(p: &P, lu: &P::Lu, s: C64, u: &[C64]) -> Vec<C64> {
+    let dim = p.dim();
     let (u1, u2) = u.split_at(dim);
     let mut cu = vec![C64::new(0.0, 0.0); dim];
-    Pencil::apply(&p.c, u1, &mut cu);
+    p.apply_c(u1, &mut cu);
+    let m = p.mass();
     let mut w1: Vec<C64> = (0..dim)
-        .map(|i| -(u2[i] * p.m[i] + cu[i] + s * p.m[i] * u1[i]))
+        .map(|i| -(u2[i] * m[i] + cu[i] + s * m[i] * u1[i]))
         .collect();
     lu.solve(&mut w1);
     let w2: Vec<C64> = (0..dim).map(|i| u1[i] + s * w1[i]).collect();
@@ -129,8 +130,8 @@ fn normalised(v: Vec<C64>) -> Vec<C64> {
 
 /// Refine `(lambda, z)` by inverse iteration on `P(lambda)` and the two-sided Rayleigh
 /// quotient until the backward error is below `tol` (at most `iterations` steps).
-pub(crate) fn refine(
-    p: &Pencil,
+pub(crate) fn refine<P: Linear>(
+    p: &P,
     lambda: C64,
     z: Vec<C64>,
     tol: f64,
@@ -145,7 +146,7 @@ pub(crate) fn refine(
         if pair.backward <= tol {
             break;
         }
-        let lu = BandLu::new(p, pair.lambda, f64::MIN_POSITIVE * 1e10)?;
+        let lu = p.factor(pair.lambda, f64::MIN_POSITIVE * 1e10)?;
         let mut z = pair.z.clone();
         lu.solve(&mut z);
         if !z.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
@@ -167,10 +168,10 @@ pub(crate) fn refine(
 }
 
 /// The root of `a l^2 + b l + c = 0` (`a = z^T M z`, ...) nearest `near`.
-fn rayleigh(p: &Pencil, z: &[C64], near: C64) -> C64 {
+fn rayleigh<P: Linear>(p: &P, z: &[C64], near: C64) -> C64 {
     let a = p.mass_form(z);
-    let b = Pencil::form(&p.c, z);
-    let c = Pencil::form(&p.k, z);
+    let b = p.form_c(z);
+    let c = p.form_k(z);
     if a.norm() == 0.0 {
         return near;
     }
@@ -184,21 +185,22 @@ fn rayleigh(p: &Pencil, z: &[C64], near: C64) -> C64 {
     }
 }
 
-/// The backward error of `(lambda, z)` (see [`Pair`]), with max-entry norms of the matrices.
-pub(crate) fn backward_error(p: &Pencil, lambda: C64, z: &[C64]) -> f64 {
-    let dim = p.dim;
+/// The backward error of `(lambda, z)` (see [`Pair`]): the residual over the row scales
+/// `|P|(|lambda|) |z|` ([`Linear::row_scale`]), both in the 2-norm, so that a pencil whose
+/// modal rows span a dozen orders of magnitude is measured row by row, not by its largest.
+pub(crate) fn backward_error<P: Linear>(p: &P, lambda: C64, z: &[C64]) -> f64 {
+    let dim = p.dim();
     let mut r = vec![C64::new(0.0, 0.0); dim];
     let mut t = vec![C64::new(0.0, 0.0); dim];
-    Pencil::apply(&p.k, z, &mut r);
-    Pencil::apply(&p.c, z, &mut t);
+    p.apply_k(z, &mut r);
+    p.apply_c(z, &mut t);
+    let m = p.mass();
     for i in 0..dim {
-        r[i] += lambda * t[i] + lambda * lambda * p.m[i] * z[i];
+        r[i] += lambda * t[i] + lambda * lambda * m[i] * z[i];
     }
-    let norm = |b: &[Vec<f64>]| b.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let scale = lambda.norm_sqr() * norm(std::slice::from_ref(&p.m))
-        + lambda.norm() * norm(&p.c)
-        + norm(&p.k);
+    let mut scale = vec![0.0; dim];
+    p.row_scale(lambda, z, &mut scale);
     let rn = r.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
-    let zn = z.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
-    rn / (scale * zn)
+    let sn = scale.iter().map(|v| v * v).sum::<f64>().sqrt();
+    rn / sn
 }

@@ -3,7 +3,10 @@
 //! tie joins `x_i, y_i`: offset 1; the lip neighbours `x_i, x_{i+1}` and the bending's first
 //! neighbours: offset 2; the bending's second neighbours: offset 4). `P(s) = s^2 M + s C + K`
 //! is factorised by banded Gaussian elimination with partial pivoting (LAPACK's gbtrf), O(n).
+use nalgebra::DMatrix;
+
 use super::super::qep::C64;
+use super::ops::{Factor, Linear};
 use crate::alloc;
 use crate::dynamics::body::TwoLayerModel;
 use crate::error::Result;
@@ -98,10 +101,115 @@ impl Pencil {
         }
         s
     }
+}
 
-    /// `z^T M z`.
-    pub fn mass_form(&self, z: &[C64]) -> C64 {
-        z.iter().zip(&self.m).map(|(a, &m)| a * a * m).sum()
+impl Linear for Pencil {
+    type Lu = BandLu;
+
+    fn dim(&self) -> usize {
+        self.dim
+    }
+
+    fn nodes(&self) -> usize {
+        self.dim / 2
+    }
+
+    fn mass(&self) -> &[f64] {
+        &self.m
+    }
+
+    fn apply_c(&self, u: &[C64], out: &mut [C64]) {
+        Pencil::apply(&self.c, u, out);
+    }
+
+    fn apply_k(&self, u: &[C64], out: &mut [C64]) {
+        Pencil::apply(&self.k, u, out);
+    }
+
+    fn form_c(&self, z: &[C64]) -> C64 {
+        Pencil::form(&self.c, z)
+    }
+
+    fn form_k(&self, z: &[C64]) -> C64 {
+        Pencil::form(&self.k, z)
+    }
+
+    fn diagonal(&self) -> (Vec<f64>, Vec<f64>) {
+        (self.c[0].clone(), self.k[0].clone())
+    }
+
+    fn row_scale(&self, l: C64, u: &[C64], out: &mut [f64]) {
+        let dim = u.len();
+        let (a, b) = (l.norm_sqr(), l.norm());
+        for i in 0..dim {
+            let row = |d: usize, j: usize| b * self.c[d][j].abs() + self.k[d][j].abs();
+            let mut s = (a * self.m[i] + row(0, i)) * u[i].norm();
+            for d in 1..=HALF {
+                if i + d < dim {
+                    s += row(d, i) * u[i + d].norm();
+                }
+                if i >= d {
+                    s += row(d, i - d) * u[i - d].norm();
+                }
+            }
+            out[i] = s;
+        }
+    }
+
+    fn factor(&self, s: C64, tiny: f64) -> Result<BandLu> {
+        BandLu::new(self, s, tiny)
+    }
+
+    fn frequency_bound(&self) -> f64 {
+        let dim = self.dim;
+        (0..dim)
+            .map(|i| {
+                let mut row = self.k[0][i].abs() / self.m[i];
+                for d in 1..=HALF {
+                    if i + d < dim {
+                        row += self.k[d][i].abs() / (self.m[i] * self.m[i + d]).sqrt();
+                    }
+                    if i >= d {
+                        row += self.k[d][i - d].abs() / (self.m[i] * self.m[i - d]).sqrt();
+                    }
+                }
+                row
+            })
+            .fold(0.0, f64::max)
+    }
+
+    fn dense_c_k(&self) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+        let dim = self.dim;
+        alloc::check(
+            "dense two-layer matrices",
+            2 * dim * dim,
+            8,
+            "use fewer nodes",
+        )?;
+        let (mut c, mut k) = (DMatrix::zeros(dim, dim), DMatrix::zeros(dim, dim));
+        for i in 0..dim {
+            for j in i.saturating_sub(HALF)..=(i + HALF).min(dim - 1) {
+                let (r, d) = if j >= i { (i, j - i) } else { (j, i - j) };
+                c[(i, j)] = self.c[d][r];
+                k[(i, j)] = self.k[d][r];
+            }
+        }
+        Ok((c, k))
+    }
+
+    fn lip_load(&self, f: &[f64]) -> Vec<C64> {
+        let mut rhs = vec![C64::new(0.0, 0.0); self.dim];
+        for (i, &v) in f.iter().enumerate() {
+            rhs[2 * i] = C64::new(v, 0.0);
+        }
+        rhs
+    }
+
+    fn split(&self, z: &[C64]) -> (Vec<C64>, Vec<C64>) {
+        (
+            z.iter().step_by(2).copied().collect(),
+            z.iter().skip(1).step_by(2).copied().collect(),
+        )
     }
 }
 
@@ -109,6 +217,8 @@ impl Pencil {
 pub(crate) struct BandLu {
     rows: Vec<[C64; WIDTH]>,
     pivot: Vec<usize>,
+    /// Largest entry modulus of `P(s)`.
+    scale: f64,
 }
 
 impl BandLu {
@@ -129,15 +239,17 @@ impl BandLu {
                 row[c + HALF - r] = pencil.entry(s, i, d);
             }
         }
+        let scale = rows.iter().flatten().fold(0.0_f64, |m, v| m.max(v.norm()));
         let mut pivot = vec![0; dim];
         for k in 0..dim {
             eliminate(&mut rows, &mut pivot, k, tiny);
         }
-        Ok(BandLu { rows, pivot })
+        Ok(BandLu { rows, pivot, scale })
     }
+}
 
-    /// Solve `P x = b` in place.
-    pub fn solve(&self, b: &mut [C64]) {
+impl Factor for BandLu {
+    fn solve(&self, b: &mut [C64]) {
         let dim = b.len();
         for k in 0..dim {
             b.swap(k, self.pivot[k]);
@@ -156,16 +268,7 @@ impl BandLu {
         }
     }
 
-    /// The smallest pivot's modulus (a singular `P` has one at rounding level).
-    pub fn smallest_pivot(&self) -> f64 {
-        self.rows
-            .iter()
-            .map(|r| r[HALF].norm())
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// `ln det P` (any branch: the imaginary part is the phase up to multiples of 2 pi).
-    pub fn ln_det(&self) -> C64 {
+    fn ln_det(&self) -> C64 {
         let mut s = C64::new(0.0, 0.0);
         for (k, row) in self.rows.iter().enumerate() {
             s += row[HALF].ln();
@@ -174,6 +277,15 @@ impl BandLu {
             }
         }
         s
+    }
+
+    fn singular(&self) -> bool {
+        let smallest = self
+            .rows
+            .iter()
+            .map(|r| r[HALF].norm())
+            .fold(f64::INFINITY, f64::min);
+        smallest.is_nan() || smallest <= 1e-13 * self.scale
     }
 }
 

@@ -1,7 +1,7 @@
 //! How many eigenvalues lie right of a vertical line: the argument principle on
 //! `det P(lambda)` (a polynomial of degree 4n with real coefficients), its phase tracked
 //! along the boundary of a box that holds every eigenvalue right of the line, `ln det P`
-//! from the banded LU's pivots (O(n) per point).
+//! from the factorisation's pivots (O(n) per point banded, O(n m^2) modal).
 //!
 //! The box: left edge the line `Re = alpha`, right edge `Re = R` beyond the growth bound,
 //! top and bottom `|Im| = W` beyond every complex eigenvalue (`|lambda|^2 <= max eig
@@ -12,7 +12,7 @@
 //! path changes `ln det` by about step/distance), so a zero is passed only in steps smaller
 //! than its distance to the path.
 use super::super::qep::C64;
-use super::band::{BandLu, Pencil, HALF};
+use super::ops::{diagonal_roots, Factor, Linear};
 use super::Polished;
 use crate::cancel::Cancel;
 use crate::error::Result;
@@ -33,13 +33,13 @@ pub(crate) fn line_left_of(pairs: &[Polished], k: usize) -> f64 {
 
 /// The number of eigenvalues with `Re > alpha` (no larger than `bound`), or None when the
 /// phase tracking did not close (too many steps, or a zero on the path).
-pub(crate) fn right_of(
-    p: &Pencil,
+pub(crate) fn right_of<P: Linear>(
+    p: &P,
     alpha: f64,
     bound: f64,
     cancel: Option<&Cancel>,
 ) -> Result<Option<usize>> {
-    let w = 1.01 * frequency_bound(p).sqrt() + 1.0;
+    let w = 1.01 * p.frequency_bound().sqrt() + 1.0;
     let r = bound.max(alpha) + 0.5 * w + 1.0;
     let corners = [
         C64::new(r, 0.0),
@@ -47,35 +47,69 @@ pub(crate) fn right_of(
         C64::new(alpha, w),
         C64::new(alpha, 0.0),
     ];
+    let reference = Reference::of(p);
     let mut total = 0.0;
     let mut evaluations = 0;
     for e in 0..3 {
-        match track(p, corners[e], corners[e + 1], &mut evaluations, cancel)? {
+        let segment = (corners[e], corners[e + 1]);
+        match track(p, &reference, segment, &mut evaluations, cancel)? {
             Some(d) => total += d,
             None => return Ok(None),
         }
     }
     let count = total / std::f64::consts::PI;
     let rounded = count.round();
-    if (count - rounded).abs() > 0.05 || rounded < 0.0 {
+    if (count - rounded).abs() > 0.05 {
         return Ok(None);
     }
-    Ok(Some(rounded as usize))
+    let inside = reference
+        .roots
+        .iter()
+        .flatten()
+        .filter(|z| z.re > alpha)
+        .count() as f64;
+    let total = rounded + inside;
+    Ok((total >= 0.0).then_some(total as usize))
 }
 
-/// `ln det P(l)`.
-fn ln_det(p: &Pencil, l: C64) -> Result<C64> {
-    Ok(BandLu::new(p, l, 0.0)?.ln_det())
+/// The diagonal pencil whose determinant divides `det P` along the path: far from both
+/// spectra the quotient's phase hardly turns (each eigenvalue's pull is cancelled by a
+/// diagonal root's nearby), so the tracking takes long steps there; the winding of the
+/// quotient is the count less the diagonal roots inside, which are known in closed form.
+struct Reference {
+    coefficients: Vec<[f64; 3]>,
+    roots: Vec<[C64; 2]>,
 }
 
-/// The phase change of `det P` along the segment `a -> b`.
-fn track(
-    p: &Pencil,
-    a: C64,
-    b: C64,
+impl Reference {
+    fn of<P: Linear>(p: &P) -> Reference {
+        let (c, k) = p.diagonal();
+        Reference {
+            coefficients: (0..p.dim()).map(|i| [p.mass()[i], c[i], k[i]]).collect(),
+            roots: diagonal_roots(p),
+        }
+    }
+
+    /// `ln det P(l) - sum ln(m_i l^2 + c_i l + k_i)`.
+    fn ln_quotient<P: Linear>(&self, p: &P, l: C64) -> Result<C64> {
+        let diagonal: C64 = self
+            .coefficients
+            .iter()
+            .map(|&[m, c, k]| (l * l * m + l * c + k).ln())
+            .sum();
+        Ok(p.factor(l, 0.0)?.ln_det() - diagonal)
+    }
+}
+
+/// The phase change of `det P` over the reference's along the segment `a -> b`.
+fn track<P: Linear>(
+    p: &P,
+    reference: &Reference,
+    (a, b): (C64, C64),
     evaluations: &mut usize,
     cancel: Option<&Cancel>,
 ) -> Result<Option<f64>> {
+    let ln_det = |p: &P, l: C64| reference.ln_quotient(p, l);
     let length = (b - a).norm();
     let at = |t: f64| a + (b - a) * (t / length);
     let (mut t, mut h) = (0.0, length * 1e-4);
@@ -101,9 +135,8 @@ fn track(
             t += h;
             phase += d1.im + d2.im;
             here = end;
-            if d.norm() < 0.1 {
-                h *= 2.0;
-            }
+            // Aim at steps of 0.3 in ln det: long where the quotient is smooth.
+            h *= (0.3 / d.norm().max(1e-3)).clamp(1.0, 2.0);
         } else {
             h *= 0.25;
             if h < 1e-13 * length.max(a.norm()) {
@@ -124,33 +157,13 @@ fn step(a: C64, b: C64) -> C64 {
     )
 }
 
-/// Gershgorin's bound on the largest eigenvalue of `M^-1/2 K M^-1/2` (1/s^2).
-fn frequency_bound(p: &Pencil) -> f64 {
-    let dim = p.dim;
-    (0..dim)
-        .map(|i| {
-            let mut row = p.k[0][i].abs() / p.m[i];
-            for d in 1..=HALF {
-                if i + d < dim {
-                    row += p.k[d][i].abs() / (p.m[i] * p.m[i + d]).sqrt();
-                }
-                if i >= d {
-                    row += p.k[d][i - d].abs() / (p.m[i] * p.m[i - d]).sqrt();
-                }
-            }
-            row
-        })
-        .fold(0.0, f64::max)
-}
-
-/// A first-order error bound of an eigenvalue from its backward error `eta`: `|dP| <= eta
-/// scale` moves `lambda` by `|z^T dP z| / |z^T P'(lambda) z|`, `P' = 2 lambda M + C`.
-pub(crate) fn error_estimate(p: &Pencil, lambda: C64, z: &[C64], eta: f64) -> f64 {
-    let norm = |b: &[Vec<f64>]| b.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let scale = lambda.norm_sqr() * norm(std::slice::from_ref(&p.m))
-        + lambda.norm() * norm(&p.c)
-        + norm(&p.k);
-    let zz: f64 = z.iter().map(|c| c.norm_sqr()).sum();
-    let dp = p.mass_form(z) * (lambda * 2.0) + Pencil::form(&p.c, z);
-    (2.0 * HALF as f64 + 1.0) * eta * scale * zz / dp.norm()
+/// A first-order error bound of an eigenvalue from its backward error `eta`: a
+/// perturbation `|dP| <= eta |P|(|lambda|)` entrywise moves `lambda` by at most
+/// `eta |z|^T |P|(|lambda|) |z| / |z^T P'(lambda) z|`, `P' = 2 lambda M + C`.
+pub(crate) fn error_estimate<P: Linear>(p: &P, lambda: C64, z: &[C64], eta: f64) -> f64 {
+    let mut scale = vec![0.0; z.len()];
+    p.row_scale(lambda, z, &mut scale);
+    let form: f64 = z.iter().zip(&scale).map(|(c, s)| c.norm() * s).sum();
+    let dp = p.mass_form(z) * (lambda * 2.0) + p.form_c(z);
+    eta * form / dp.norm()
 }

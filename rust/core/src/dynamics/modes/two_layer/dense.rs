@@ -6,7 +6,7 @@
 use nalgebra::DMatrix;
 
 use super::super::qep::C64;
-use super::band::{Pencil, HALF};
+use super::ops::Linear;
 use crate::alloc;
 use crate::error::{Error, Result};
 
@@ -15,36 +15,41 @@ use crate::error::{Error, Result};
 pub const DENSE_MAX_NODES: usize = 320;
 
 /// The scaled first-order matrix.
-pub(crate) fn first_order_matrix(p: &Pencil) -> Result<DMatrix<f64>> {
-    let dim = p.dim;
+pub(crate) fn first_order_matrix<P: Linear>(p: &P) -> Result<DMatrix<f64>> {
+    let dim = p.dim();
     alloc::check(
         "dense two-layer first-order matrix",
         4 * dim * dim,
         8,
         "ask for the rightmost eigenvalues only, or use fewer nodes",
     )?;
+    let (c, k) = p.dense_c_k()?;
+    let m = p.mass();
     let w0 = (0..dim)
-        .map(|i| p.k[0][i] / p.m[i])
+        .map(|i| k[(i, i)] / m[i])
         .fold(0.0_f64, f64::max)
         .sqrt()
         .max(1.0);
     let mut a = DMatrix::<f64>::zeros(2 * dim, 2 * dim);
     for i in 0..dim {
         a[(i, dim + i)] = w0;
-        for j in i.saturating_sub(HALF)..=(i + HALF).min(dim - 1) {
-            let (r, d) = if j >= i { (i, j - i) } else { (j, i - j) };
-            a[(dim + i, j)] = -p.k[d][r] / p.m[i] / w0;
-            a[(dim + i, dim + j)] = -p.c[d][r] / p.m[i];
+        for j in 0..dim {
+            if k[(i, j)] != 0.0 {
+                a[(dim + i, j)] = -k[(i, j)] / m[i] / w0;
+            }
+            if c[(i, j)] != 0.0 {
+                a[(dim + i, dim + j)] = -c[(i, j)] / m[i];
+            }
         }
     }
     Ok(a)
 }
 
 /// Every eigenvalue, each conjugate pair once (`Im > 0`) and the reals.
-pub(crate) fn eigenvalues(p: &Pencil) -> Result<Vec<C64>> {
-    let nodes = p.dim / 2;
+pub(crate) fn eigenvalues<P: Linear>(p: &P) -> Result<Vec<C64>> {
+    let nodes = p.nodes();
     let a = first_order_matrix(p)?;
-    let total = 2 * p.dim;
+    let total = 2 * p.dim();
     let schur = nalgebra::Schur::try_new(a, f64::EPSILON, 200 * total.max(10)).ok_or(
         Error::EigenSolveFailed {
             nodes,
