@@ -23,7 +23,7 @@ SURFACE = Surface.reference()
         ({"record": [0, 308]}, "record[1] = 308 is out of range"),
         ({"record": []}, "at least one node"),
         ({"record": [0.5]}, "record[0]"),
-        ({"spectrum": 4}, "spectrum = 4 is invalid: allowed >= 8"),
+        ({"spectrum": 4}, "spectrum = 4 is invalid: allowed 8 to 16777216"),
         ({"n_angles": 1}, "n_angles = 1"),
         ({"sample_rate": 3000.0}, "whole number of steps"),
         ({"dt": -1e-4}, "dt = -0.0001"),

@@ -107,7 +107,8 @@ def integer_at_least(name: str, value: Any, minimum: int, maximum: int | None = 
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise InputError(f"{name} must be an integer, got {_short(value)}")
     if value < minimum:
-        raise InputError(f"{name} = {value} is invalid: allowed >= {minimum}")
+        allowed = f">= {minimum}" if maximum is None else f"{minimum} to {maximum}"
+        raise InputError(f"{name} = {_short(int(value))} is invalid: allowed {allowed}")
     if maximum is not None and value > maximum:
         raise InputError(f"{name} = {_short(int(value))} is invalid: allowed {minimum} to "
                          f"{maximum}")

@@ -109,6 +109,20 @@ class WipeStability:
         return fig
 
 
+def _angles_on_arc(pattern: WipePattern, angles: Any) -> FloatArray:
+    """Wipe angles given by value, each on the pattern's arc: ``|omega|`` is read off the
+    strokes, which exist only there."""
+    from ..contact.surface import _angles
+
+    theta = _angles("angles", angles)
+    off = np.flatnonzero((theta < pattern.start) | (theta > pattern.end))
+    if off.size:
+        i = int(off[0])
+        raise InputError(f"angles[{i}] = {theta[i]:g} rad is invalid: allowed on the pattern's "
+                         f"arc, {pattern.start:g} to {pattern.end:g} rad")
+    return theta
+
+
 def _omega_by_stroke(pattern: WipePattern, theta: FloatArray) -> FloatArray:
     """``|omega|`` at each angle of the outward and the return stroke."""
     t = np.linspace(0.0, pattern.period, _PERIOD_SAMPLES)
@@ -129,25 +143,27 @@ def through_wipe(design: Design, surface: Surface, pattern: WipePattern, *,
     the contact through the arc (:func:`wiperrs.contact_through_arc`) and ``|omega(theta)|``
     of the pattern on each stroke, analysed in one parallel core call.
 
-    ``angles``: wipe angles (rad), or how many to take at equal steps of time over the outward
-    stroke (default :data:`DEFAULT_ANGLES`): each then stands for the same share of the
-    wipe, and they gather near the reversals, where |omega| changes fast.
+    ``angles``: wipe angles (rad, on the pattern's arc), or how many to take at equal steps of
+    time over the outward stroke (2 to :data:`wiperrs.wipe.pattern.MAX_ARC_ANGLES`; default
+    :data:`DEFAULT_ANGLES`): each then stands for the same share of the wipe, and they gather
+    near the reversals, where |omega| changes fast.
     ``body``: in place of the design's own (``None``: the paper's chain on a fixed base);
     left out, the design's (:func:`wiperrs.dynamics.body.with_body`).
     """
     design = with_body(design, body)
     from .._common.checks import integer_at_least
     from ..wipe.arc import contact_through_arc
-    from ..wipe.pattern import WipePattern
+    from ..wipe.pattern import MAX_ARC_ANGLES, WipePattern
 
     if not isinstance(pattern, WipePattern):
         raise InputError(f"pattern must be a wiperrs.WipePattern, got {type(pattern).__name__}")
     k = integer_at_least("modes", modes, 1, 4 * design.blade.n_nodes)
     if angles is None or (isinstance(angles, (int, np.integer)) and not isinstance(angles, bool)):
-        count = DEFAULT_ANGLES if angles is None else integer_at_least("angles", angles, 2)
+        count = DEFAULT_ANGLES if angles is None else integer_at_least("angles", angles, 2,
+                                                                        MAX_ARC_ANGLES)
         grid: Any = _angles_in_time(pattern, count)
     else:
-        grid = angles
+        grid = _angles_on_arc(pattern, angles)
     arc = contact_through_arc(design.blade, surface, grid, design.load, design.attachment)
     theta = np.asarray(arc.theta)
     omega = _omega_by_stroke(pattern, theta)

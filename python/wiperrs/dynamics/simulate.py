@@ -619,7 +619,7 @@ def simulate(
         The most steps the run may take: RK4 runs longer than this are refused before they
         start; dopri5 stops with a :class:`~wiperrs.SimulationError` once it has tried this
         many (a stiff lip at tight tolerances). Default: :data:`MAX_STEPS` for RK4,
-        :data:`DOPRI5_MAX_STEPS` for dopri5.
+        :data:`DOPRI5_MAX_STEPS` for dopri5; allowed 1 to :data:`MAX_STEPS`.
     x0, v0
         Initial displacement (m) and velocity (m/s) per node; default rest.
     node_length
@@ -687,6 +687,7 @@ def simulate(
     if method == "dopri5" and not _MIN_RTOL <= rtol < 1.0:
         raise InputError(f"rtol = {rtol} is invalid: allowed in [2.2e-14 (100 eps), 1)")
     energy = flag("energy", energy)
+    step_budget = _max_steps(max_steps, method)
     stored_force, rows, force_times = _forces(normal_force, n)
     rec = node_indices("record", record, n)
     body = check_body(body)
@@ -718,7 +719,7 @@ def simulate(
         rtol=rtol,
         atol=atol,
         energy=energy,
-        max_steps=_max_steps(max_steps, method),
+        max_steps=step_budget,
         body=None if body is None else body._spec(),
         support=support,
         body_x0=bx0,
@@ -765,7 +766,8 @@ def _body_inputs(
 def _max_steps(max_steps: int | None, method: str) -> int:
     if max_steps is None:
         return MAX_STEPS if method == "rk4" else DOPRI5_MAX_STEPS
-    return integer_at_least("max_steps", max_steps, 1)
+    # Bounded before any conversion: the core counts steps in 64-bit integers.
+    return integer_at_least("max_steps", max_steps, 1, MAX_STEPS)
 
 
 def _omega_at(t: FloatArray, kind: str, values: FloatArray, times: FloatArray | None,

@@ -23,12 +23,12 @@ from ..contact.screen import Screen
 from ..contact.solve import solve_contact_many
 from ..contact.surface import Surface, _angles, _as_point
 from ..errors import InputError
-from .pattern import WipePattern
+from .pattern import MAX_ARC_ANGLES, WipePattern
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["DEFAULT_ARC_ANGLES", "ArcContact", "contact_through_arc"]
+__all__ = ["DEFAULT_ARC_ANGLES", "MAX_ARC_ANGLES", "ArcContact", "contact_through_arc"]
 
 #: Grid angles over a pattern's arc when none are given (1.5 degrees apart over 90 degrees).
 DEFAULT_ARC_ANGLES = 61
@@ -162,7 +162,7 @@ def contact_through_arc(
     spindle, offset
         Where the blade line runs (see :meth:`wiperrs.Surface.profile`).
     n_angles
-        Grid size when ``angles`` is a pattern (>= 2).
+        Grid size when ``angles`` is a pattern (2 to :data:`MAX_ARC_ANGLES`).
     n_threads
         Threads for the batch (None: all).
 
@@ -177,7 +177,7 @@ def contact_through_arc(
     if not isinstance(blade, Blade):
         raise InputError(f"blade must be a wiperrs.Blade, got {type(blade).__name__}")
     if isinstance(angles, WipePattern):
-        theta = angles.angles(integer_at_least("n_angles", n_angles, 2))
+        theta = angles.angles(integer_at_least("n_angles", n_angles, 2, MAX_ARC_ANGLES))
     else:
         theta = _angles("angles", angles)
         if theta.size == 0:

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .._common.checks import finite, positive
+from .._common.checks import finite, integer_at_least, positive
 from .._common.types import FloatArray
 from ..errors import InputError
 
@@ -25,6 +25,10 @@ __all__ = ["WipePattern"]
 #: Relative tolerance on a motion table's end time against the period ``60/cycles_per_minute``
 #: and on its angle range against ``arc``.
 TABLE_RTOL = 1e-9
+#: Most wipe angles of a grid over the arc (one contact solve each): 1e5 angles over 90
+#: degrees are 16 microradians apart, a 12 micrometre step at the tip of a 0.77 m arm, far
+#: finer than the contact varies.
+MAX_ARC_ANGLES = 100_000
 
 
 def _pchip_slopes(t: FloatArray, y: FloatArray) -> FloatArray:
@@ -190,10 +194,10 @@ class WipePattern:
         return self.start + self.arc
 
     def angles(self, n: int) -> FloatArray:
-        """``n`` equally spaced wipe angles from ``start`` to ``start + arc`` (rad)."""
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-            raise InputError(f"n_angles = {n!r} is invalid: allowed an integer >= 2")
-        return np.linspace(self.start, self.end, int(n))
+        """``n`` equally spaced wipe angles from ``start`` to ``start + arc`` (rad), ``n`` from
+        2 to :data:`MAX_ARC_ANGLES`."""
+        count = integer_at_least("n_angles", n, 2, MAX_ARC_ANGLES)
+        return np.linspace(self.start, self.end, count)
 
     # ---------------------------------------------------------------- evaluation
 

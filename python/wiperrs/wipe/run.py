@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 
 from .. import _core
 from .._common.checks import (
+    _short,
     finite,
     integer_at_least,
     node_indices,
@@ -50,7 +51,7 @@ from ..dynamics.body import Body, support_extent
 from ..dynamics.friction import Stribeck, check_law
 from ..dynamics.lip import Lip
 from ..errors import InputError
-from .arc import DEFAULT_ARC_ANGLES, contact_through_arc
+from .arc import DEFAULT_ARC_ANGLES, MAX_ARC_ANGLES, contact_through_arc
 from .journal import CODECS
 from .pattern import WipePattern
 from .pipeline import MemorySink, Pipeline, Sink, StoreSink, check_memory
@@ -71,6 +72,8 @@ __all__ = [
     "DEFAULT_CHUNK",
     "DEFAULT_CODEC",
     "DEFAULT_SPECTRUM_NPERSEG",
+    "MAX_CHUNK",
+    "MAX_SPECTRUM_NPERSEG",
     "StrokeStats",
     "WipeProgress",
     "WipeRun",
@@ -81,8 +84,16 @@ __all__ = [
 #: Simulated seconds per chunk by default: long enough that the Python work per chunk is
 #: negligible, short enough that memory stays small and progress is smooth.
 DEFAULT_CHUNK = 1.0
+#: Most steps of one wipe run: the core counts steps exactly in a float's 53-bit mantissa
+#: (9e15 steps: 29,000 years at the default 1e-4 s).
+MAX_WIPE_STEPS = 2**53
+#: Longest chunk (simulated s): a chunk's samples are held in memory, so a longer one only
+#: costs memory (and a chunk longer than the run is the whole run).
+MAX_CHUNK = 1e6
 #: Segment length (samples) of the running Welch spectrum by default.
 DEFAULT_SPECTRUM_NPERSEG = 1024
+#: Longest Welch segment (samples): 2^24, 4.7 h at 1 kHz, a resolution of 60 microhertz.
+MAX_SPECTRUM_NPERSEG = 2**24
 #: The store's codec with ``compression=True`` (benchmarks/bench_wipe.py measures its cost).
 DEFAULT_CODEC = "blosc-lz4"
 #: Defaults of the pieces a design would supply.
@@ -262,7 +273,8 @@ def simulate_wipe(
         :class:`WipeProgress` after each chunk is saved (raising ``KeyboardInterrupt`` from it
         stops the run as Ctrl-C does).
     chunk
-        Simulated seconds per chunk (rounded to whole samples). It never changes the numbers.
+        Simulated seconds per chunk (rounded to whole samples), at most :data:`MAX_CHUNK`. It
+        never changes the numbers.
     record
         Node indices to record (None: all); the reductions cover the recorded nodes.
     keep_samples
@@ -275,9 +287,11 @@ def simulate_wipe(
         lip's displacement ``x`` (the lip tip's, with a body), as the spectrum.
     spectrum
         Stream a running Welch spectrum per node: True (segments of
-        :data:`DEFAULT_SPECTRUM_NPERSEG` samples), a segment length, or False.
+        :data:`DEFAULT_SPECTRUM_NPERSEG` samples), a segment length (8 to
+        :data:`MAX_SPECTRUM_NPERSEG`), or False.
     n_angles
-        Wipe angles of the contact table over the arc (:func:`wiperrs.contact_through_arc`).
+        Wipe angles of the contact table over the arc (:func:`wiperrs.contact_through_arc`),
+        2 to :data:`wiperrs.wipe.pattern.MAX_ARC_ANGLES`.
     spindle, offset
         Where the blade line runs over the surface (:meth:`wiperrs.Surface.profile`).
     blade, lip, body, friction, load, attachment, dt, sample_rate
@@ -388,19 +402,23 @@ def _prepare(design: Any, surface: Any, pattern: Any, duration: float,
     if not isinstance(pattern, WipePattern):
         raise InputError(f"pattern must be a wiperrs.WipePattern, got {type(pattern).__name__}")
     duration = positive("duration", duration)
-    chunk_s = positive("chunk", kw["chunk"])
+    chunk_s = _chunk(kw["chunk"])
     point = _as_point("spindle", kw["spindle"])
     off = finite("offset", kw["offset"])
-    n_angles = integer_at_least("n_angles", kw["n_angles"], 2)
+    n_angles = integer_at_least("n_angles", kw["n_angles"], 2, MAX_ARC_ANGLES)
     rec = node_indices("record", kw["record"], inp.blade.n_nodes)
     spectrum = kw["spectrum"]
     if isinstance(spectrum, bool):
         nperseg = DEFAULT_SPECTRUM_NPERSEG if spectrum else 0
     else:
-        nperseg = integer_at_least("spectrum", spectrum, 8)
+        nperseg = integer_at_least("spectrum", spectrum, 8, MAX_SPECTRUM_NPERSEG)
     fs = inp.sample_rate
-    steps_per_sample(inp.dt, fs)
+    stride = steps_per_sample(inp.dt, fs)
     total = sample_count("duration", duration, fs)
+    if total * stride > MAX_WIPE_STEPS:
+        raise InputError(f"duration = {duration:g} s is invalid with dt = {inp.dt:g} s: "
+                         f"{total * stride:.3g} steps, allowed at most 2^53 (beyond it the "
+                         "time of a step is not exact in floating point)")
     progress = kw["progress"]
     if not isinstance(progress, bool) and not callable(progress):
         raise InputError("progress must be True, False or a callable taking a WipeProgress")
@@ -417,6 +435,19 @@ def _prepare(design: Any, surface: Any, pattern: Any, duration: float,
                  config=config, path=path, resume=bool(kw["resume"]),
                  overwrite=bool(kw["overwrite"]), codec=codec, store_dtype=store_dtype,
                  progress=progress, t_wall=t_wall, **flags)
+
+
+def _chunk(chunk: Any) -> float:
+    """Simulated seconds per chunk, in ``(0, MAX_CHUNK]`` (checked before it is turned into a
+    sample count: ``chunk * sample_rate`` of 1e308 s is no count)."""
+    too_big = isinstance(chunk, (int, np.integer)) and not isinstance(chunk, bool) \
+        and chunk > MAX_CHUNK  # 10**400 as well, which no float holds
+    seconds = math.inf if too_big else positive("chunk", chunk)
+    if seconds > MAX_CHUNK:
+        shown = _short(int(chunk)) if too_big else f"{seconds:g}"
+        raise InputError(f"chunk = {shown} s is invalid: allowed > 0 to {MAX_CHUNK:g} s "
+                         "(a chunk's samples are held in memory)")
+    return seconds
 
 
 def _storage(compression: Any, store_dtype: Any) -> tuple[str, str]:
@@ -545,7 +576,8 @@ def _stepper(plan: _Plan, start: _Start) -> _core.WipeStepper:
         record=plan.record, step=start.step, x=exact(start.x), v=exact(start.v),
         body=None if inp.body is None else inp.body._spec(), support=inp.support,
         q=exact(start.q), p=exact(start.p))
-    stepper.check_chunk(plan.chunk_rows)
+    # The largest chunk the run holds: a chunk longer than the run is the whole run.
+    stepper.check_chunk(min(plan.chunk_rows, plan.total))
     return stepper
 
 
