@@ -36,6 +36,7 @@ from . import cases, reference
 from ._common import present
 from ._common import toml as _toml
 from ._common.checks import finite, in_open_interval, positive, sample_count, steps_per_sample
+from ._common.files import path_argument
 from ._common.types import FloatArray
 from .contact.blade import Blade, reference_precurvature
 from .contact.measures import END_FRACTION
@@ -500,10 +501,12 @@ class Design:
         Raises
         ------
         InputError
-            The file cannot be read or is not valid TOML (the message has the line and
-            column), or :meth:`from_dict` refuses its content; messages start with the path.
+            ``path`` is not a path; the file cannot be read, is larger than
+            :data:`wiperrs._common.toml.MAX_BYTES` (64 MiB) or is not valid TOML (the message
+            has the line and column), or :meth:`from_dict` refuses its content; messages start
+            with the path.
         """
-        p = Path(path)
+        p = path_argument("path", path)
         doc = _toml.read(p)
         return cls.from_dict(doc, base=base, source=str(p))
 
@@ -543,8 +546,9 @@ class Design:
                            comments=KEY_DOCS if comments else None)
 
     def to_toml(self, path: str | Path, *, comments: bool = True) -> Path:
-        """Write the design file (see :meth:`to_toml_string`); returns the path."""
-        p = Path(path)
+        """Write the design file (see :meth:`to_toml_string`); returns the path. ``path`` must
+        be a ``str`` or an ``os.PathLike`` (an integer would be taken as a file descriptor)."""
+        p = path_argument("path", path)
         try:
             p.write_text(self.to_toml_string(comments=comments), encoding="utf-8")
         except OSError as exc:

@@ -18,14 +18,18 @@ from typing import Any
 import numpy as np
 
 from ._common import checks as v
+from ._common.files import path_argument, read_limited
 from ._common.types import FloatArray
 from .analysis import Detrend, Spectrum, spectrum
 from .errors import InputError
 
-__all__ = ["MIN_ROWS", "AccelerometerRecord", "read_accelerometer"]
+__all__ = ["MAX_BYTES", "MIN_ROWS", "AccelerometerRecord", "read_accelerometer"]
 
 MIN_ROWS = 8
 """Fewest data rows :func:`read_accelerometer` accepts (a spectrum needs a few samples)."""
+MAX_BYTES = 256 * 2**20
+"""Largest file :func:`read_accelerometer` reads (bytes): about ten million rows, 45 minutes at
+4 kHz; each row costs some 100 bytes of memory while it is parsed."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,15 +233,13 @@ def read_accelerometer(
     Raises
     ------
     InputError
-        The file cannot be read; a row is malformed (too few columns, not a number, not
+        ``path`` is not a path; the file cannot be read or is larger than :data:`MAX_BYTES`;
+        a row is malformed (too few columns, not a number, not
         finite); the time does not strictly increase; fewer than :data:`MIN_ROWS` rows;
         uneven sampling without ``resample``. Messages name the file and the line number
         (1-based).
     """
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(f"path must be a file path (str or os.PathLike), got "
-                         f"{type(path).__name__}")
-    p = Path(path)
+    p = path_argument("path", path)
     tc = v.integer_at_least("time_column", time_column, 0)
     ac = v.integer_at_least("acceleration_column", acceleration_column, 0)
     if tc == ac:
@@ -247,7 +249,8 @@ def read_accelerometer(
     tol = v.in_range("uneven_tolerance", uneven_tolerance, 1e-12, 1e3)
     resample = v.flag("resample", resample)
     try:
-        text = p.read_text(encoding="utf-8-sig")
+        text = read_limited(p, MAX_BYTES, "an accelerometer record (about ten million "
+                            "rows)").decode("utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{p}: cannot be read ({exc})") from None
     times, values, lines = _rows(p, text, tc, ac, scale)

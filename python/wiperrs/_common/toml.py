@@ -19,12 +19,17 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from .files import path_argument, read_limited
 
-__all__ = ["dumps", "loads", "read", "value"]
+__all__ = ["MAX_BYTES", "dumps", "loads", "read", "value"]
 
 #: The byte-order mark some editors (Notepad) put at the start of a UTF-8 file. TOML forbids
 #: it, but the CSV readers accept it, so the TOML reader strips it too.
 _BOM = "\ufeff"
+#: Largest design file read (bytes): a design of the most nodes
+#: (:data:`wiperrs._common.checks.MAX_NODES`) with its pre-curvature and screen heights per
+#: node, about 25 characters a value, is under 50 MB.
+MAX_BYTES = 64 * 2**20
 
 
 def loads(text: str, source: str = "") -> dict[str, Any]:
@@ -42,11 +47,13 @@ def loads(text: str, source: str = "") -> dict[str, Any]:
 
 
 def read(path: str | Path) -> dict[str, Any]:
-    """Read a TOML file (UTF-8, with or without a byte-order mark); an unreadable file or
-    invalid TOML is an :class:`InputError` starting with the path."""
-    p = Path(path)
+    """Read a TOML file (UTF-8, with or without a byte-order mark) of at most
+    :data:`MAX_BYTES`; an unreadable, oversized file or invalid TOML is an
+    :class:`InputError` starting with the path."""
+    p = path_argument("path", path)
     try:
-        text = p.read_bytes().decode("utf-8")
+        text = read_limited(p, MAX_BYTES, "a design file (a design of the most nodes, with "
+                            "per-node arrays, is under 50 MB)").decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
         raise InputError(f"{p}: cannot be read ({reason})") from None

@@ -151,11 +151,14 @@ def analyse(design: Design, *, contact: Contact | None = None, omega: float | No
     (6, False)
     """
     design = with_body(design, body)
-    from ..contact.solve import solve_contact
+    from ..contact.solve import Contact, solve_contact
     from ..design import Design
 
     if not isinstance(design, Design):
         raise InputError(f"design must be a wiperrs.Design, got {type(design).__name__}")
+    if contact is not None and not isinstance(contact, Contact):
+        raise InputError("contact must be a wiperrs.Contact (from wiperrs.solve_contact) or "
+                         f"None, got {type(contact).__name__}")
     c = contact if contact is not None else solve_contact(design.blade, design.screen,
                                                           design.load, design.attachment)
     if c.force.size != design.blade.n_nodes:

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from .._common.checks import finite, positive
 from ..dynamics.body import OWN_BODY, Body, DesignBody, with_body
-from ..errors import InputError
+from ..errors import ConvergenceError, InputError
 from .analyse import analyse
 
 if TYPE_CHECKING:
@@ -30,8 +31,11 @@ def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float =
     Raises
     ------
     InputError
-        A bad parameter or bracket, or a bracket without a crossing (the message gives the
-        growth rates at both ends).
+        A bad parameter or bracket (either end out of the parameter's range), or a bracket
+        without a crossing (the message gives the growth rates at both ends).
+    ConvergenceError
+        Brent's method did not meet ``tol`` within its step budget (four times the bisection
+        count ``log2((hi - lo) / tol)``, at least 200).
 
     Examples
     --------
@@ -53,13 +57,17 @@ def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float =
         raise InputError(f"bounds must be two numbers (lo, hi), got {bounds!r}") from None
     if not lo < hi:
         raise InputError(f"bounds = ({lo}, {hi}) is invalid: allowed lo < hi")
+    if not math.isfinite(hi - lo):
+        raise InputError(f"bounds = ({lo:g}, {hi:g}) is invalid: hi - lo is beyond the float "
+                         "range")
     tol = positive("tol", tol)
     if not tol < 0.5 * (hi - lo):
         # A tolerance as wide as the bracket locates nothing: brentq would return an end.
         raise InputError(f"tol = {tol:g} is invalid: allowed 0 < tol < (hi - lo) / 2 = "
                          f"{0.5 * (hi - lo):g} (the bracket's half-width, in the parameter's "
                          "unit)")
-    base.replace(parameter, lo)  # a bad name is refused here, naming the valid ones
+    for end in (lo, hi):  # a bad name or value is refused here, naming the valid ones
+        base.replace(parameter, end)
     contact = (solve_contact(base.blade, base.screen, base.load, base.attachment)
                if parameter in ("omega", "run.omega") else None)
 
@@ -76,5 +84,12 @@ def onset(base: Design, parameter: str, bounds: Sequence[float], *, tol: float =
         raise InputError(f"{parameter} in [{lo}, {hi}] brackets no onset: the largest growth "
                          f"rate is {g_lo:.6g} 1/s at {lo} and {g_hi:.6g} 1/s at {hi} (both "
                          f"{'unstable' if g_lo > 0 else 'stable'}); widen the bounds")
-    root: Any = brentq(growth, lo, hi, xtol=tol, rtol=8.9e-16, maxiter=200)
+    # Brent's method never needs many more steps than bisection, log2((hi - lo) / tol): a
+    # wide bracket at a fine tolerance takes more than the 200 of a narrow one.
+    steps = max(200, 4 * math.ceil(math.log2(hi - lo) - math.log2(tol)))
+    try:
+        root: Any = brentq(growth, lo, hi, xtol=tol, rtol=8.9e-16, maxiter=steps)
+    except RuntimeError as exc:  # SciPy's "Failed to converge after ... iterations"
+        raise ConvergenceError(f"the onset of {parameter} in [{lo:g}, {hi:g}] was not found "
+                               f"to tol = {tol:g} in {steps} steps ({exc})") from None
     return float(root)
