@@ -47,7 +47,7 @@ from typing import IO, Any, NoReturn
 
 import numpy as np
 
-from . import __version__, analysis
+from . import __version__, analysis, validity
 from ._common import json as _json
 from .errors import InputError, WiperrsError
 
@@ -79,6 +79,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _emit(args: argparse.Namespace, summary: dict[str, Any], lines: list[str]) -> None:
+    notes = getattr(args, "design_notes", ())
+    if notes:  # the design's values outside the reference ranges, before the results' own
+        summary["warnings"] = [*notes, *summary.get("warnings", [])]
     if args.json:
         print(_json.dumps(summary, indent=2))
     else:
@@ -110,12 +113,16 @@ def _design(args: argparse.Namespace) -> Any:
 
     design = Design.reference() if args.design is None else Design.from_toml(args.design)
     overrides = dict(_override(text) for text in args.set or [])
-    if not overrides:
-        return design
-    try:
-        return design.with_overrides(overrides)
-    except InputError as exc:
-        raise InputError(f"--set: {exc}") from None
+    if overrides:
+        try:
+            design = design.with_overrides(overrides)
+        except InputError as exc:
+            raise InputError(f"--set: {exc}") from None
+    # Values outside the ranges the study checked (physical ones; the others were refused):
+    # one warning line each on stderr, and first in the JSON summary's warnings.
+    args.design_notes = validity.design_warnings(design)
+    _warn(args.design_notes)
+    return design
 
 
 def _write(path: Path, fill: Callable[[IO[bytes]], object]) -> Path:

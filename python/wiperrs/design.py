@@ -32,10 +32,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from . import cases, reference
+from . import cases, reference, validity
 from ._common import present
 from ._common import toml as _toml
-from ._common.checks import finite, in_open_interval, positive, sample_count, steps_per_sample
+from ._common.checks import in_open_interval, positive, sample_count, steps_per_sample
 from ._common.files import path_argument
 from ._common.types import FloatArray
 from .contact.blade import Blade, reference_precurvature
@@ -53,7 +53,7 @@ from .dynamics.friction import (
     law_name,
 )
 from .dynamics.lip import Lip
-from .dynamics.simulate import Method, Simulation, simulate
+from .dynamics.simulate import Method, Simulation, check_omega, simulate
 from .errors import InputError
 
 __all__ = ["FRICTION_LAWS", "Design", "RunResult", "run"]
@@ -181,7 +181,7 @@ def check_run(values: Mapping[str, Any]) -> dict[str, float]:
     out = {
         "load": check_load(values["load"]),
         "attachment": in_open_interval("attachment", values["attachment"], 0.0, 1.0),
-        "omega": finite("omega", values["omega"]),
+        "omega": check_omega("omega", values["omega"]),
         "t_end": positive("t_end", values["t_end"]),
         "dt": positive("dt", values["dt"]),
         "sample_rate": positive("sample_rate", values["sample_rate"]),
@@ -262,7 +262,8 @@ class Design:
         Friction law (:class:`wiperrs.Stribeck`, :class:`wiperrs.Coulomb` or
         :class:`wiperrs.ExponentialStribeck`).
     omega
-        Wiping angular speed (rad/s, finite), a step at ``t = 0``.
+        Wiping angular speed (rad/s, within +-50: :data:`wiperrs.dynamics.simulate.MAX_OMEGA`),
+        a step at ``t = 0``.
     t_end
         Simulated time (s, > 0, at least one sample interval).
     dt
@@ -505,10 +506,21 @@ class Design:
             :data:`wiperrs._common.toml.MAX_BYTES` (64 MiB) or is not valid TOML (the message
             has the line and column), or :meth:`from_dict` refuses its content; messages start
             with the path.
+
+        Warns
+        -----
+        ValidityWarning
+            A value outside the range :data:`wiperrs.reference.TABLE` states
+            (:func:`wiperrs.validity.design_warnings`): physical, but not what the study
+            checked.
         """
         p = path_argument("path", path)
         doc = _toml.read(p)
-        return cls.from_dict(doc, base=base, source=str(p))
+        design = cls.from_dict(doc, base=base, source=str(p))
+        # Typed values beyond the ranges the study checked (an omega in degrees per second
+        # that is still a physical speed): a ValidityWarning naming each.
+        validity.warn(validity.design_warnings(design), str(p))
+        return design
 
     # --- output -------------------------------------------------------------------------
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import warnings as _warnings
 from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 
@@ -113,3 +114,71 @@ def silenced() -> Iterator[None]:
     with _warnings.catch_warnings():
         _warnings.simplefilter("ignore", ValidityWarning)
         yield
+
+
+# --------------------------------------------------------------- the reference's ranges
+
+
+def _lip_damping_ratio(lip: Any) -> float:
+    """The lip's damping ratio at its own frequency, ``c / (2 sqrt(k m))``."""
+    return float(lip.damping / (2.0 * np.sqrt(lip.stiffness * lip.mass)))
+
+
+def _body_damping_ratio(body: Any, length: float) -> float:
+    """The body's mass-proportional damping ratio at its first free-free bending mode
+    (:data:`wiperrs.reference.BODY_DAMPING`)."""
+    omega1 = (4.7300408 / length) ** 2 * np.sqrt(body.bending_stiffness / body.mass)
+    return float(body.damping / (2.0 * body.mass * omega1))
+
+
+def _support_damping_ratio(body: Any, length: float) -> float:
+    """The arm-blade translation's damping ratio (:data:`wiperrs.reference.ARM_DAMPING`)."""
+    moving = body.mass * length + body.arm_mass
+    stiff = body.support_stiffness
+    return float(body.support_damping / (2.0 * np.sqrt(stiff * moving))) if stiff > 0 else 0.0
+
+
+def _design_values(design: Any) -> dict[str, Any]:
+    """The design's value of each :data:`wiperrs.reference.TABLE` name with a range (the lip
+    tip's mass only with a body, where the lip is the tip)."""
+    blade, lip, body = design.blade, design.lip, design.body
+    out: dict[str, Any] = {
+        "blade.ei": blade.ei, "blade.connector_length": blade.connector_length,
+        "blade.connector_stiffness_factor": blade.connector_stiffness_factor,
+        "blade.foundation_stiffness": blade.foundation_stiffness,
+        "blade.heel_radius": blade.heel_radius, "lip.stiffness": lip.stiffness,
+        "lip.damping_ratio": _lip_damping_ratio(lip),
+        "lip.coupling_stiffness": lip.coupling_stiffness, "omega": abs(design.omega),
+    }
+    if body is not None:
+        out.update({
+            "lip.tip_mass": lip.mass, "body.mass": body.mass,
+            "body.bending_stiffness": body.bending_stiffness,
+            "body.damping_ratio": _body_damping_ratio(body, blade.length),
+            "body.support_stiffness": body.support_stiffness, "body.arm_mass": body.arm_mass,
+            "body.support_damping_ratio": _support_damping_ratio(body, blade.length),
+            "body.mode_cutoff": body.mode_cutoff,
+        })
+    return out
+
+
+def design_warnings(design: Any) -> tuple[str, ...]:
+    """Messages for a design's values outside the ranges :data:`wiperrs.reference.TABLE`
+    states (the ranges the study checked its findings over): each names the value and the
+    range. Physical limits are checked where the values are set (an ``InputError``); these
+    values are physical, but the study says nothing about them. The reference design and the
+    paper's chain give none."""
+    values = _design_values(design)
+    out = []
+    for entry in reference.TABLE:
+        if entry.range is None or entry.name not in values:
+            continue
+        lo, hi = entry.range
+        given = np.atleast_1d(np.asarray(values[entry.name], dtype=np.float64))
+        outside = given[(given < lo * (1 - 1e-12)) | (given > hi * (1 + 1e-12))]
+        if outside.size:
+            shown = "|omega|" if entry.name == "omega" else entry.name
+            out.append(f"{shown} = {float(outside[0]):.4g} {entry.unit} is outside the "
+                       f"reference range {lo:.4g} to {hi:.4g} {entry.unit} ({entry.source}): "
+                       "the study's findings were not checked there")
+    return tuple(out)

@@ -22,7 +22,7 @@ REF = Blade.reference()
         ("length", -0.65, "allowed 0.01 to 10 m"),
         ("length", 1e300, "allowed 0.01 to 10 m"),
         ("length", 10**309, "beyond the float range"),
-        ("n_nodes", 2, ">= 3"),
+        ("n_nodes", 2, "allowed 3 to 1000000"),
         ("n_nodes", 3.5, "integer"),
         ("n_nodes", 10**12, "allowed 3 to 1000000"),
         ("ei", 0.0, "allowed 0.0001 to 1000 N m^2"),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import tomllib
@@ -80,7 +81,11 @@ def _variants() -> list[Design]:
 @pytest.mark.parametrize("comments", [True, False])
 def test_toml_round_trip(tmp_path: Path, design: Design, comments: bool) -> None:
     path = design.to_toml(tmp_path / "d.toml", comments=comments)
-    back = Design.from_toml(path)
+    # A design outside the reference ranges (no lip damping, a slow wipe) reads back with a
+    # ValidityWarning naming them.
+    outside = wiperrs.validity.design_warnings(design)
+    with pytest.warns(wiperrs.ValidityWarning) if outside else contextlib.nullcontext():
+        back = Design.from_toml(path)
     assert back == design
     assert back.to_dict() == design.to_dict()
     text = path.read_text()

@@ -546,7 +546,7 @@ def test_the_reference_and_named_cases_are_inside_the_envelope() -> None:
                 for k in wiperrs.cases.CURVATURES:
                     assert solve_contact(REF, Screen.arc(k), load, att).warnings == ()
     with pytest.warns(ValidityWarning, match="1 of 2 contact results"):
-        batch = solve_contact_many(REF, [Screen.arc(0.5), Screen.arc(1e3)], 15.0)
+        batch = solve_contact_many(REF, [Screen.arc(0.5), Screen.arc(10.0)], 15.0)
     assert batch.warnings and all(n.startswith("screens[1]: ") for n in batch.warnings)
 
 

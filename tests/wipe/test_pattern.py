@@ -71,8 +71,8 @@ def test_a_table_of_the_sinusoid_reproduces_it() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "words"),
     [
-        ({"arc": 0.0}, "arc = 0.0 is invalid: allowed in (0, 2 pi)"),
-        ({"arc": 7.0}, "arc = 7.0"),
+        ({"arc": 0.0}, "arc = 0 is invalid: allowed 0.01 to 2 pi rad (2 pi excluded)"),
+        ({"arc": 7.0}, "arc = 7 is invalid"),
         ({"arc": math.nan}, "arc"),
         ({"cycles_per_minute": 0.0}, "cycles_per_minute = 0.0 is invalid: allowed > 0"),
         ({"cycles_per_minute": -45.0}, "cycles_per_minute"),

@@ -8,11 +8,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .._common.checks import array1, finite, integer_at_least, positive
+from .._common.checks import array1, integer_at_least, positive
 from .._common.types import FloatArray
 from ..dynamics.body import OWN_BODY, Body, DesignBody, check_body, check_support, with_body
 from ..dynamics.friction import check_law
 from ..dynamics.lip import Lip
+from ..dynamics.simulate import check_omega
 from ..errors import InputError
 from .stability import Stability, from_core
 
@@ -78,7 +79,8 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
         Distance of each node from the wiper spindle (m, >= 0): node ``i`` slides at
         ``omega * radius[i]``.
     omega
-        Wiper angular velocity (rad/s, finite); the analysis depends on ``|omega|`` only.
+        Wiper angular velocity (rad/s, within +-50:
+        :data:`wiperrs.dynamics.simulate.MAX_OMEGA`); the analysis depends on ``|omega|`` only.
     lip, friction
         The lip and the friction law (which must be one of the package's laws: their exact
         slope is what the analysis linearises with).
@@ -112,7 +114,7 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
         raise InputError(f"lip must be a wiperrs.Lip, got {type(lip).__name__}")
     law = check_law(friction)
     n, r = _forces(normal_force, radius)
-    w = finite("omega", omega)
+    w = check_omega("omega", omega)
     ds = _node_length(node_length, r)
     k = _modes(modes, r.size)
     b, extent = body_args(body, support, r.size, ds)

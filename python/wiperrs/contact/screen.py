@@ -10,8 +10,11 @@ import numpy as np
 from .._common.checks import array1, is_scalar, scalar_or_array
 from .._common.types import FloatArray
 from ..errors import InputError
-from .blade import MAX_CURVATURE
 
+#: Largest |curvature| of a screen along the blade line (1/m): a radius of 10 cm. No blade can
+#: follow a sharper screen: its spring-steel rail (a strip of about 1 mm) yields bent to near
+#: 10 1/m. Windscreens are 0.04-0.2 1/m (:mod:`wiperrs.reference`).
+MAX_SCREEN_CURVATURE = 10.0
 #: Largest |height| of the screen under a node (m): a windscreen's sag across a blade is
 #: under 0.2 m; beyond 10 m the numbers describe no screen.
 MAX_HEIGHT = 10.0
@@ -27,8 +30,9 @@ class Screen:
     Parameters
     ----------
     curvature
-        Curvature of the screen along the blade line (1/m): a constant, or one value per node.
-        Positive is a convex screen (bulging towards the blade).
+        Curvature of the screen along the blade line (1/m): a constant, or one value per node,
+        each within ``+-MAX_SCREEN_CURVATURE`` (10 1/m). Positive is a convex screen (bulging
+        towards the blade).
     heights
         Height of the screen surface under each node (m), positive towards the blade.
     """
@@ -40,7 +44,8 @@ class Screen:
         if (self.curvature is None) == (self.heights is None):
             raise InputError("screen: give exactly one of curvature and heights")
         if self.curvature is not None:
-            value = scalar_or_array("screen.curvature", self.curvature, None, MAX_CURVATURE)
+            value = scalar_or_array("screen.curvature", self.curvature, None,
+                                    MAX_SCREEN_CURVATURE)
             object.__setattr__(self, "curvature", value)
         if self.heights is not None:
             object.__setattr__(self, "heights", array1("screen.heights", self.heights,
@@ -52,12 +57,13 @@ class Screen:
         if not is_scalar(curvature):
             raise InputError("curvature must be one number (1/m); use Screen.varying for one "
                              "per node")
-        return cls(curvature=scalar_or_array("curvature", curvature, None, MAX_CURVATURE))
+        return cls(curvature=scalar_or_array("curvature", curvature, None,
+                                             MAX_SCREEN_CURVATURE))
 
     @classmethod
     def varying(cls, curvature: FloatArray) -> Screen:
         """A screen whose curvature along the blade line varies: one value per node (1/m)."""
-        return cls(curvature=array1("curvature", curvature, max_abs=MAX_CURVATURE))
+        return cls(curvature=array1("curvature", curvature, max_abs=MAX_SCREEN_CURVATURE))
 
     @classmethod
     def profile(cls, heights: FloatArray) -> Screen:

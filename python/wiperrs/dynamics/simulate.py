@@ -394,6 +394,43 @@ MAX_RADIUS = 100.0
 MAX_NODE_FORCE = 1e4
 
 
+#: Largest |wiper angular speed| (rad/s): the fastest wipers (75 cycles/min over 110 degrees)
+#: peak near 7.5 rad/s; 50 rad/s is 8 turns a second. A value beyond is no wipe (135 is
+#: degrees per second typed as rad/s).
+MAX_OMEGA = 50.0
+
+
+def check_omega(name: str, value: Any) -> float:
+    """A wiping angular speed (rad/s) within ``+-MAX_OMEGA``."""
+    x = finite(name, value)
+    if abs(x) > MAX_OMEGA:
+        hint = (f" ({x:g} degrees per second would be {math.radians(x):.4g} rad/s)"
+                if abs(math.radians(x)) <= MAX_OMEGA else "")
+        raise InputError(f"{name} = {x:g} is invalid: allowed -{MAX_OMEGA:g} to {MAX_OMEGA:g} "
+                         f"rad/s{hint}")
+    return x
+
+
+#: Largest conveyor speed ``|omega| r`` of :func:`simulate` (m/s): the chain is also driven far
+#: beyond a wiper to check it (the closed-form tests slide at 1e4 m/s to keep the slip of one
+#: sign); beyond 1e5 m/s nothing slides, and 1e308 rad/s overflows the state.
+MAX_CONVEYOR_SPEED = 1e5
+
+
+def _omega_range(name: str, values: FloatArray, times: FloatArray | None,
+                 reach: float) -> None:
+    """Every speed (rad/s) drives the conveyor at the farthest node (``reach`` m from the
+    spindle) within :data:`MAX_CONVEYOR_SPEED`; the first beyond is named."""
+    limit = MAX_CONVEYOR_SPEED / reach if reach > 0.0 else math.inf
+    far = np.flatnonzero(np.abs(values) > limit)
+    if far.size:
+        i = int(far[0])
+        when = "" if times is None else f" at t = {times[i]:g} s"
+        raise InputError(f"{name} = {values[i]:g}{when} is invalid: allowed -{limit:.4g} to "
+                         f"{limit:.4g} rad/s (a conveyor speed of at most "
+                         f"{MAX_CONVEYOR_SPEED:g} m/s at radius {reach:g} m)")
+
+
 def _radius(radius: ArrayLike) -> FloatArray:
     r = array1("radius", radius, max_abs=MAX_RADIUS)
     if r.size == 0:
@@ -520,9 +557,21 @@ def _sample_callable(omega: Callable[[Any], Any], times: FloatArray) -> FloatArr
 
 
 def _omega(
+    omega: Omega, n_steps: int, dt: float, reach: float
+) -> tuple[str, FloatArray, FloatArray | None, float | None]:
+    """(kind, values, times, spacing) for the core, every speed checked against the
+    conveyor's limit at ``reach`` (m, the farthest node)."""
+    kind, values, times, spacing = _omega_values(omega, n_steps, dt)
+    grid = times if spacing is None else np.asarray(spacing * np.arange(values.size),
+                                                    dtype=np.float64)
+    _omega_range("omega" if kind == "constant" else "omega(t)" if spacing else "omega values",
+                 values, None if kind == "constant" else grid, reach)
+    return kind, values, times, spacing
+
+
+def _omega_values(
     omega: Omega, n_steps: int, dt: float
 ) -> tuple[str, FloatArray, FloatArray | None, float | None]:
-    """(kind, values, times, spacing) for the core."""
     if callable(omega):
         spacing = 0.5 * dt
         allocation(f"omega(t) sampled at {2 * n_steps + 1} times (every dt/2)",
@@ -587,12 +636,13 @@ def simulate(
         Distance of each node from the wiper spindle (m, >= 0); its length is the node count.
         The conveyor under node ``i`` moves at ``omega(t) * radius[i]``.
     omega
-        Wiping angular speed (rad/s): a constant (a step at ``t = 0``, the lip starting at
-        rest), a table ``(times, values)`` interpolated linearly (held outside), or a
-        callable of ``t``. A callable is sampled once, on the grid ``t = j dt/2`` (the RK4
-        stage times ``t_k`` and ``t_k + dt/2``) — called once with the array of all grid
-        times if it accepts arrays, else once per time — and interpolated linearly between
-        grid points for dopri5's stage times.
+        Wiping angular speed (rad/s; every value, sampled or tabled, drives the conveyor at
+        the farthest node at most :data:`MAX_CONVEYOR_SPEED`): a constant (a step at
+        ``t = 0``, the lip starting at rest), a table ``(times, values)`` interpolated
+        linearly (held outside), or a callable of ``t``. A callable is sampled once, on the
+        grid ``t = j dt/2`` (the RK4 stage times ``t_k`` and ``t_k + dt/2``) — called once
+        with the array of all grid times if it accepts arrays, else once per time — and
+        interpolated linearly between grid points for dopri5's stage times.
     t_end
         End time (s); the run stops at the last sample time not after it.
     lip
@@ -693,7 +743,8 @@ def simulate(
     body = check_body(body)
     support, bx0, bv0 = _body_inputs(body, support, body_x0, body_v0, n, ds)
     n_steps = check_run_size(t_end, dt, sample_rate, n if rec is None else len(rec), energy)
-    omega_kind, omega_values, omega_times, omega_spacing = _omega(omega, n_steps, dt)
+    omega_kind, omega_values, omega_times, omega_spacing = _omega(omega, n_steps, dt,
+                                                                  float(r.max()))
     x0a = np.zeros(n) if x0 is None else array1("x0", x0, n)
     v0a = np.zeros(n) if v0 is None else array1("v0", v0, n)
     out = _core.simulate(

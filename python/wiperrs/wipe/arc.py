@@ -178,17 +178,19 @@ def contact_through_arc(
         raise InputError(f"blade must be a wiperrs.Blade, got {type(blade).__name__}")
     if isinstance(angles, WipePattern):
         theta = angles.angles(integer_at_least("n_angles", n_angles, 2, MAX_ARC_ANGLES))
+        where = f"n_angles = {n_angles} over arc = {angles.arc:g} rad: angle "
     else:
         theta = _angles("angles", angles)
         if theta.size == 0:
             raise InputError("angles must hold at least one wipe angle (rad)")
-        step = np.diff(theta)
-        if np.any(step <= 0.0):
-            i = int(np.flatnonzero(step <= 0.0)[0]) + 1
-            raise InputError(
-                f"angles[{i}] = {theta[i]} is invalid: angles must increase strictly "
-                f"(previous {theta[i - 1]})"
-            )
+        where = "angles["
+    step = np.diff(theta)
+    if np.any(step <= 0.0):  # the pattern's grid too: its angles must be distinct floats
+        i = int(np.flatnonzero(step <= 0.0)[0]) + 1
+        raise InputError(
+            f"{where}{i}{']' if where == 'angles[' else ''} = {theta[i]} is invalid: angles "
+            f"must increase strictly (previous {theta[i - 1]})"
+        )
     point = _as_point("spindle", spindle)
     off = finite("offset", offset)
     heights = surface.heights_along(blade, theta, spindle=point, offset=off)

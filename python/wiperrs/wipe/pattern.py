@@ -29,6 +29,9 @@ TABLE_RTOL = 1e-9
 #: degrees are 16 microradians apart, a 12 micrometre step at the tip of a 0.77 m arm, far
 #: finer than the contact varies.
 MAX_ARC_ANGLES = 100_000
+#: Smallest wipe arc (rad): 0.6 degrees, 8 mm at the tip of a 0.77 m arm; wipers sweep
+#: 80-110 degrees. Below it the grid's angles would not be distinct in floating point.
+MIN_ARC = 0.01
 
 
 def _pchip_slopes(t: FloatArray, y: FloatArray) -> FloatArray:
@@ -66,10 +69,13 @@ class WipePattern:
     Parameters
     ----------
     arc
-        Wiped angle between the two reversals (rad), in ``(0, 2 pi)``; 80–110 degrees is
-        usual (an estimate; see :mod:`wiperrs.reference`).
+        Wiped angle between the two reversals (rad), from :data:`MIN_ARC` (0.01) up to
+        ``2 pi`` (excluded); 80–110 degrees is usual (an estimate; see
+        :mod:`wiperrs.reference`).
     cycles_per_minute
-        Wipe cycles (out and back) per minute, > 0; 37–60 is usual.
+        Wipe cycles (out and back) per minute, > 0; 37–60 is usual. The wipe's peak speed
+        (``pi arc f`` for the sinusoid) must be within
+        :data:`wiperrs.dynamics.simulate.MAX_OMEGA` (50 rad/s).
     motion
         ``"sinusoidal"``: ``theta = start + arc (1 - cos(2 pi t / T)) / 2`` (``T`` the
         period), a crank-driven linkage's motion to first order. Or a table of
@@ -80,7 +86,8 @@ class WipePattern:
         monotone cubic (PCHIP), so ``omega`` is continuous, vanishes exactly at the two
         reversals and never overshoots the arc.
     start
-        Wipe angle of the inner reversal (rad): the blade is there at ``t = 0``, at rest.
+        Wipe angle of the inner reversal (rad, -2 pi to 2 pi): the blade is there at
+        ``t = 0``, at rest.
     """
 
     arc: float
@@ -92,12 +99,17 @@ class WipePattern:
 
     def __post_init__(self) -> None:
         arc = finite("arc", self.arc)
-        if not 0.0 < arc < 2.0 * math.pi:
-            raise InputError(f"arc = {arc} is invalid: allowed in (0, 2 pi) rad")
+        if not MIN_ARC <= arc < 2.0 * math.pi:
+            raise InputError(f"arc = {arc:g} is invalid: allowed {MIN_ARC:g} to 2 pi rad "
+                             "(2 pi excluded)")
         object.__setattr__(self, "arc", arc)
         object.__setattr__(self, "cycles_per_minute",
                            positive("cycles_per_minute", self.cycles_per_minute))
-        object.__setattr__(self, "start", finite("start", self.start))
+        start = finite("start", self.start)
+        if abs(start) > 2.0 * math.pi:
+            raise InputError(f"start = {start:g} is invalid: allowed -2 pi to 2 pi rad (a wipe "
+                             "angle about the spindle)")
+        object.__setattr__(self, "start", start)
         if isinstance(self.motion, str):
             if self.motion != "sinusoidal":
                 raise InputError(
@@ -105,13 +117,31 @@ class WipePattern:
                     "(t, theta) rows over one cycle"
                 )
             object.__setattr__(self, "_table", None)
-            return
-        table = self._check_table(self.motion)
-        table.setflags(write=False)
-        object.__setattr__(self, "motion", table)
-        slopes = _pchip_slopes(table[:, 0], table[:, 1])
-        slopes.setflags(write=False)
-        object.__setattr__(self, "_table", (table[:, 0].copy(), table[:, 1].copy(), slopes))
+        else:
+            table = self._check_table(self.motion)
+            table.setflags(write=False)
+            object.__setattr__(self, "motion", table)
+            slopes = _pchip_slopes(table[:, 0], table[:, 1])
+            slopes.setflags(write=False)
+            object.__setattr__(self, "_table", (table[:, 0].copy(), table[:, 1].copy(), slopes))
+        self._check_speed()
+
+    def _check_speed(self) -> None:
+        """The peak wiping speed within :data:`~wiperrs.dynamics.simulate.MAX_OMEGA`: a faster
+        pattern is no wiper (1e30 cycles/min would run a wipe period far below any step)."""
+        from ..dynamics.simulate import MAX_OMEGA
+
+        if self._table is None:
+            peak = math.pi * self.arc * self.frequency
+        else:
+            t = np.linspace(0.0, self.period, 4001)
+            peak = max(float(np.max(np.abs(self.omega(t)))),
+                       float(np.max(np.abs(self._table[2]))))
+        if not peak <= MAX_OMEGA:
+            raise InputError(
+                f"cycles_per_minute = {self.cycles_per_minute:g} is invalid with arc = "
+                f"{self.arc:.4g} rad: the wipe peaks at {peak:.4g} rad/s, allowed at most "
+                f"{MAX_OMEGA:g} rad/s")
 
     def _check_table(self, motion: Any) -> FloatArray:
         try:

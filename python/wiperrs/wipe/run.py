@@ -87,6 +87,8 @@ DEFAULT_CHUNK = 1.0
 #: Most steps of one wipe run: the core counts steps exactly in a float's 53-bit mantissa
 #: (9e15 steps: 29,000 years at the default 1e-4 s).
 MAX_WIPE_STEPS = 2**53
+#: Fewest RK4 steps in one wipe cycle: RK4 follows a sinusoid to 1e-6 with 100 steps a period.
+MIN_STEPS_PER_CYCLE = 100
 #: Longest chunk (simulated s): a chunk's samples are held in memory, so a longer one only
 #: costs memory (and a chunk longer than the run is the whole run).
 MAX_CHUNK = 1e6
@@ -414,6 +416,7 @@ def _prepare(design: Any, surface: Any, pattern: Any, duration: float,
         nperseg = integer_at_least("spectrum", spectrum, 8, MAX_SPECTRUM_NPERSEG)
     fs = inp.sample_rate
     stride = steps_per_sample(inp.dt, fs)
+    _resolves(pattern, inp.dt)
     total = sample_count("duration", duration, fs)
     if total * stride > MAX_WIPE_STEPS:
         raise InputError(f"duration = {duration:g} s is invalid with dt = {inp.dt:g} s: "
@@ -435,6 +438,16 @@ def _prepare(design: Any, surface: Any, pattern: Any, duration: float,
                  config=config, path=path, resume=bool(kw["resume"]),
                  overwrite=bool(kw["overwrite"]), codec=codec, store_dtype=store_dtype,
                  progress=progress, t_wall=t_wall, **flags)
+
+
+def _resolves(pattern: WipePattern, dt: float) -> None:
+    """Refuse a wipe period the time step cannot follow: fewer than
+    :data:`MIN_STEPS_PER_CYCLE` steps per cycle would alias the motion."""
+    if pattern.period < MIN_STEPS_PER_CYCLE * dt:
+        raise InputError(f"cycles_per_minute = {pattern.cycles_per_minute:g} is invalid with dt "
+                         f"= {dt:g} s: a wipe period of {pattern.period:.3g} s is under "
+                         f"{MIN_STEPS_PER_CYCLE} steps (allowed at most "
+                         f"{60.0 / (MIN_STEPS_PER_CYCLE * dt):.4g} cycles/min)")
 
 
 def _chunk(chunk: Any) -> float:
