@@ -138,3 +138,19 @@ def test_the_limits_are_physical_not_the_reference_range() -> None:
     # A slow wipe and a strongly bent screen are physical: accepted (and not flagged here).
     assert CHAIN.replace("omega", 0.5).omega == 0.5
     assert Screen.arc(2.0).curvature == 2.0
+
+
+@pytest.mark.parametrize("method", ["rk4", "dopri5"])
+@pytest.mark.parametrize(("tolerance", "words"), [
+    ({"rtol": 5.0}, "rtol = 5.0 is invalid: allowed in [2.2e-14 (100 eps), 1)"),
+    ({"rtol": 1e-300}, "rtol = 1e-300 is invalid"),
+    ({"atol": 1.0}, "atol = 1 is invalid: allowed > 0 to 0.001 m"),
+])
+def test_tolerances_are_checked_with_either_method(method: str, tolerance: dict[str, float],
+                                                   words: str) -> None:
+    # Before (issue 21, item 4): with RK4 any positive rtol passed, and atol was unbounded.
+    with pytest.raises(InputError) as info:
+        simulate(np.full(5, 0.05), np.linspace(0.1, 0.2, 5), 1.0, 0.01, lip=Lip.paper_chain(),
+                 friction=Stribeck.reference(), dt=1e-4, sample_rate=1000.0, method=method,
+                 **tolerance)
+    assert words in str(info.value)

@@ -57,6 +57,9 @@ NormalForce: TypeAlias = ArrayLike | tuple[ArrayLike, ArrayLike]
 Method = Literal["rk4", "dopri5"]
 _METHODS = ("rk4", "dopri5")
 _MIN_RTOL = 100 * float(np.finfo(np.float64).eps)
+#: Largest absolute tolerance (m): the lip flips over at 1 mm of travel
+#: (:data:`wiperrs.reference.LIP_FLIP_TRAVEL`), so a looser one controls no error at all.
+MAX_ATOL = 1e-3
 #: Most time steps of one run (``t_end / dt``): at the core's ~15 ns per node-step a billion
 #: steps of the 308-node lip take over an hour (and of one node 15 s); a longer run is a wipe
 #: run: :func:`wiperrs.simulate_wipe` streams it to a store in chunks and can be resumed.
@@ -677,7 +680,8 @@ def simulate(
         single-MSD model); otherwise defaults to the node spacing
         ``(radius[-1] - radius[0]) / (n - 1)`` (equal spacing is checked).
     rtol, atol
-        dopri5 tolerances (relative >= 100 eps, absolute > 0).
+        dopri5 tolerances: relative in ``[100 eps, 1)``, absolute in ``(0, MAX_ATOL]`` (m).
+        RK4 does not use them, but they are checked the same way with either method.
     energy
         Also integrate the energy balance (friction work, dissipation, stored energy).
     body
@@ -732,10 +736,7 @@ def simulate(
     sample_rate = positive("sample_rate", sample_rate)
     if method not in _METHODS:
         raise InputError(f"method = {method!r} is invalid: allowed 'rk4' or 'dopri5'")
-    rtol = positive("rtol", rtol)
-    atol = positive("atol", atol)
-    if method == "dopri5" and not _MIN_RTOL <= rtol < 1.0:
-        raise InputError(f"rtol = {rtol} is invalid: allowed in [2.2e-14 (100 eps), 1)")
+    rtol, atol = _tolerances(rtol, atol)
     energy = flag("energy", energy)
     step_budget = _max_steps(max_steps, method)
     stored_force, rows, force_times = _forces(normal_force, n)
@@ -812,6 +813,18 @@ def _body_inputs(
     states = [None if a is None else np.ascontiguousarray(array1(name, a, n))
               for name, a in (("body_x0", body_x0), ("body_v0", body_v0))]
     return extent, states[0], states[1]
+
+
+def _tolerances(rtol: Any, atol: Any) -> tuple[float, float]:
+    """dopri5's tolerances, checked whichever the method (RK4 ignores them, but a value out of
+    range is refused all the same, so that switching the method never meets a new error)."""
+    r = finite("rtol", rtol)
+    if not _MIN_RTOL <= r < 1.0:
+        raise InputError(f"rtol = {r} is invalid: allowed in [2.2e-14 (100 eps), 1)")
+    a = positive("atol", atol)
+    if a > MAX_ATOL:
+        raise InputError(f"atol = {a:g} is invalid: allowed > 0 to {MAX_ATOL:g} m")
+    return r, a
 
 
 def _max_steps(max_steps: int | None, method: str) -> int:
