@@ -162,7 +162,7 @@ def test_onset_refuses_a_bracket_without_a_crossing() -> None:
         ({"friction": lambda v: 0.1 * v}, "friction must be a wiperrs.Stribeck"),
         ({"lip": "rubber"}, "lip must be a wiperrs.Lip"),
         ({"normal_force": [-1.0, 1.0]}, "normal_force[0] is invalid"),
-        ({"normal_force": [1.0]}, "normal_force has length 1, expected 2"),
+        ({"normal_force": [1.0]}, "normal_force has 1 values and radius 2"),
         ({"omega": math.nan}, "omega = nan is invalid"),
         ({"modes": 0}, "modes = 0 is invalid"),
         ({"radius": [0.1], "normal_force": [0.1]}, "node_length is required"),

@@ -3,6 +3,8 @@ the RK4 stability guard; non-finite runs."""
 
 from __future__ import annotations
 
+import importlib
+import math
 import re
 from typing import Any
 
@@ -39,7 +41,7 @@ def sim(**kw: Any) -> w.Simulation:
         ({"normal_force": np.r_[FORCE[:-1], np.nan]}, r"normal_force\[19\] = nan"),
         ({"normal_force": -FORCE},
          r"normal_force\[0\] = -0.75 is invalid: allowed 0 to 10000 N"),
-        ({"normal_force": FORCE[:5]}, "normal_force has length 5, expected 20"),
+        ({"normal_force": FORCE[:5]}, "normal_force has 5 values and radius 20"),
         ({"normal_force": (np.array([0.0, 1.0]), np.ones((3, N)))},
          r"shape \(3, 20\), expected \(2, 20\)"),
         ({"normal_force": (np.array([1.0, 0.0]), np.ones((2, N)))}, "strictly increasing"),
@@ -137,7 +139,11 @@ def test_limit_follows_the_friction_slope_and_the_chain() -> None:
         2.6 / omega_max if cc * 4 / (2 * np.sqrt(m * k)) > 0.3 else 2.8 / omega_max)
 
 
-def test_non_finite_state_names_time_and_node() -> None:
+def test_non_finite_state_names_time_and_node(monkeypatch: pytest.MonkeyPatch) -> None:
+    # x0 = 1e308 is refused up front (beyond MAX_TRAVEL); lifted here to reach the core's own
+    # report of a state that overflows.
+    monkeypatch.setattr(importlib.import_module("wiperrs.dynamics.simulate"), "MAX_TRAVEL",
+                        math.inf)
     x0 = np.zeros(N)
     x0[7] = 1e308
     # The overflow at node 7 spreads over the 4 stages of the first step; the error names the

@@ -209,8 +209,9 @@ def test_masked_entries_are_refused(make: Any) -> None:
 
     with pytest.raises(InputError, match="masked entries"):
         make(masked)
-    # A masked array with nothing masked drops nothing: it is read as its data.
-    assert analysis.peak_to_peak(np.arange(4.0), np.ma.masked_array([0.0, 1, 2, 3])) == 3.0
+    # One rule (issue 21, item 11): a masked array with nothing masked is refused too.
+    with pytest.raises(InputError, match=r"is a masked array \(none masked\)"):
+        make(lambda n: np.ma.masked_array(np.ones(n)))
 
 
 def test_mu_refuses_none_and_nan_and_gives_the_limits_at_infinity() -> None:

@@ -2,8 +2,8 @@
 parameter is checked the same way (and refused with the same message, naming the parameter and
 its allowed range) wherever it is passed.
 
-Nothing is coerced silently: a bool, a string, a complex number, ``None``, a masked array with
-masked entries or an integer too large for a float is refused with an :class:`InputError`,
+Nothing is coerced silently: a bool, a string, a complex number, ``None``, a masked array (with
+masked entries or not) or an integer too large for a float is refused with an :class:`InputError`,
 where ``float()`` or ``np.asarray(..., dtype=float)`` would have turned it into a number (or
 NaN, or dropped the imaginary part or the mask)."""
 
@@ -149,17 +149,18 @@ def n_threads(value: Any) -> int | None:
 def real_array(name: str, value: Any) -> NDArray[np.float64]:
     """``value`` as a new float64 array of any shape, refusing what NumPy would coerce: complex
     values (the imaginary part would be dropped), bools, strings, ``None`` (NaN), masked
-    entries (the mask would be dropped) and integers beyond the float range."""
+    arrays (the mask would be dropped) and integers beyond the float range."""
     if isinstance(value, (str, bytes)):
         raise InputError(f"{name} must be an array of real numbers, got the string "
                          f"{_short(value)}")
     if isinstance(value, np.ma.MaskedArray):
-        if np.ma.is_masked(value):
-            first = int(np.flatnonzero(np.ma.getmaskarray(value))[0])
-            raise InputError(f"{name} has masked entries (the first at flat index {first}): "
-                             "fill them (masked.filled(value)) or drop them; wiperrs does not "
-                             "guess what a masked value stands for")
-        value = np.ma.getdata(value)
+        # One rule for every entry point: a masked array is refused, masked entries or not
+        # (wiperrs does not guess what a masked value stands for, nor keep a mask).
+        masked = np.flatnonzero(np.ma.getmaskarray(value))
+        where = (f"has masked entries (the first at flat index {int(masked[0])})" if masked.size
+                 else "is a masked array (none masked)")
+        raise InputError(f"{name} {where}: masked arrays are refused; pass "
+                         "np.ma.filled(value, fill) or value.compressed()")
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:

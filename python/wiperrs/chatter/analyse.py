@@ -13,7 +13,7 @@ from .._common.types import FloatArray
 from ..dynamics.body import OWN_BODY, Body, DesignBody, check_body, check_support, with_body
 from ..dynamics.friction import check_law
 from ..dynamics.lip import Lip
-from ..dynamics.simulate import check_omega
+from ..dynamics.simulate import check_omega, mismatch
 from ..errors import InputError
 from .stability import Stability, from_core
 
@@ -35,7 +35,9 @@ def _forces(normal_force: ArrayLike, radius: ArrayLike) -> tuple[FloatArray, Flo
         raise InputError("radius must hold at least one node")
     if np.any(r < 0.0):
         raise InputError(f"radius[{int(np.argmax(r < 0.0))}] is invalid: allowed >= 0 m")
-    n = array1("normal_force", normal_force, r.size)
+    n = array1("normal_force", normal_force)
+    if n.size != r.size:
+        raise InputError(mismatch(n.size, r.size))
     if np.any(n < 0.0):
         raise InputError(f"normal_force[{int(np.argmax(n < 0.0))}] is invalid: allowed >= 0 N")
     return n, r

@@ -34,13 +34,16 @@ from .._common.checks import finite, integer_at_least, is_scalar, real_array
 from .._common.types import FloatArray
 from ..errors import InputError
 from .blade import Blade
-from .screen import Screen
+from .screen import MAX_HEIGHT, Screen
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
 __all__ = ["MAX_FIT_DEGREE", "REFERENCE_ARC", "Surface", "read_points"]
 
+#: Largest distance (m) of the spindle, or of the blade line's offset, from the surface's
+#: origin: a windscreen is under 2 m across; beyond 10 m the blade is on no screen.
+MAX_REACH = 10.0
 #: Highest total degree :meth:`Surface.fit` accepts (beyond it the least-squares problem is
 #: ill-conditioned on a screen-sized patch and the fit only follows the noise).
 MAX_FIT_DEGREE = 8
@@ -59,7 +62,16 @@ def _as_point(name: str, value: Any) -> tuple[float, float]:
     arr = real_array(name, value)
     if arr.shape != (2,):
         raise InputError(f"{name} must be a pair (x, y), got shape {arr.shape}")
-    return finite(f"{name}[0]", arr[0]), finite(f"{name}[1]", arr[1])
+    return (_within_reach(f"{name}[0]", arr[0]), _within_reach(f"{name}[1]", arr[1]))
+
+
+def _within_reach(name: str, value: Any) -> float:
+    """A position on the screen's plane (m) within :data:`MAX_REACH` of the origin."""
+    x = finite(name, value)
+    if abs(x) > MAX_REACH:
+        raise InputError(f"{name} = {x:g} is invalid: allowed -{MAX_REACH:g} to {MAX_REACH:g} m "
+                         "(a position on the screen's plane)")
+    return x
 
 
 def _angles(name: str, theta: Any) -> FloatArray:
@@ -243,7 +255,7 @@ class Surface:
         if not isinstance(blade, Blade):
             raise InputError(f"blade must be a wiperrs.Blade, got {type(blade).__name__}")
         px, py = _as_point("spindle", spindle)
-        off = finite("offset", offset)
+        off = _within_reach("offset", offset)
         r = blade.radius[None, :]
         c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
         return px + r * c - off * s, py + r * s + off * c
@@ -261,8 +273,21 @@ class Surface:
         ``theta`` is one angle or an array of them (rad); see the module docstring for the
         geometry.
         """
-        xs, ys = self._line(blade, _angles("theta", theta), spindle, offset)
-        return self.height(xs, ys)
+        th = _angles("theta", theta)
+        xs, ys = self._line(blade, th, spindle, offset)
+        try:
+            out = self.height(xs, ys)
+        except InputError:  # not finite: named below by where the blade line runs
+            out = np.full(xs.shape, math.inf)
+        far = np.argwhere(~(np.abs(out) <= MAX_HEIGHT))
+        if far.size:
+            k, i = (int(j) for j in far[0])
+            raise InputError(
+                f"spindle = {tuple(float(v) for v in _as_point('spindle', spindle))}, offset = "
+                f"{float(offset):g} m: at wipe angle {th[k]:.4g} rad the blade line runs off "
+                f"this surface (height {out[k, i]:.4g} m under node {i}, allowed -{MAX_HEIGHT:g} "
+                f"to {MAX_HEIGHT:g} m): move the spindle or the offset onto the screen")
+        return out
 
     def profile(
         self,

@@ -420,6 +420,11 @@ def check_omega(name: str, value: Any) -> float:
 MAX_CONVEYOR_SPEED = 1e5
 
 
+#: Largest initial displacement (m): a thousand times the lip's flip travel (1 mm); beyond it
+#: the state is no lip (1e308 overflowed in the first step).
+MAX_TRAVEL = 1.0
+
+
 def _omega_range(name: str, values: FloatArray, times: FloatArray | None,
                  reach: float) -> None:
     """Every speed (rad/s) drives the conveyor at the farthest node (``reach`` m from the
@@ -487,6 +492,8 @@ def _forces(
                 f"normal_force times[{i}] = {times[i]} is not after times[{i - 1}] = "
                 f"{times[i - 1]}: times must be strictly increasing")
         table = real_array("normal_force forces", normal_force[1])
+        if table.ndim == 2 and table.shape[0] == times.size and table.shape[1] != n:
+            raise InputError(mismatch(table.shape[1], n, "normal_force forces has {} columns"))
         if table.shape != (times.size, n):
             raise InputError(
                 f"normal_force forces has shape {table.shape}, expected "
@@ -495,9 +502,18 @@ def _forces(
         _check_forces(table)
         table.setflags(write=False)
         return (times, table), np.ascontiguousarray(table), times
-    f = array1("normal_force", normal_force, n)
+    f = array1("normal_force", normal_force)
+    if f.size != n:
+        raise InputError(mismatch(f.size, n))
     _check_forces(f)
     return f, np.ascontiguousarray(f.reshape(1, n)), None
+
+
+def mismatch(forces: int, nodes: int, what: str = "normal_force has {} values") -> str:
+    """The message for forces and radii of different lengths: either may be the wrong one,
+    so both are named."""
+    return (f"{what.format(forces)} and radius {nodes}: both give one value per node, so "
+            "their lengths must match")
 
 
 def _check_forces(f: NDArray[np.float64]) -> None:
@@ -674,7 +690,8 @@ def simulate(
         many (a stiff lip at tight tolerances). Default: :data:`MAX_STEPS` for RK4,
         :data:`DOPRI5_MAX_STEPS` for dopri5; allowed 1 to :data:`MAX_STEPS`.
     x0, v0
-        Initial displacement (m) and velocity (m/s) per node; default rest.
+        Initial displacement (m, within ``+-MAX_TRAVEL``) and velocity (m/s, within
+        ``+-MAX_CONVEYOR_SPEED``) per node; default rest.
     node_length
         Length of blade each node stands for (m). Required for a single node (the paper's
         single-MSD model); otherwise defaults to the node spacing
@@ -693,7 +710,8 @@ def simulate(
         ``(s_start, s_end)`` in m along the blade from the heel node (for a design,
         :meth:`wiperrs.Design.support`).
     body_x0, body_v0
-        With a body, its initial displacement (m) and velocity (m/s) per node (default rest),
+        With a body, its initial displacement (m) and velocity (m/s) per node (default rest;
+        bounded as ``x0`` and ``v0``),
         projected on the kept modes (:attr:`~wiperrs.Body.mode_cutoff`).
 
     Returns
@@ -746,8 +764,8 @@ def simulate(
     n_steps = check_run_size(t_end, dt, sample_rate, n if rec is None else len(rec), energy)
     omega_kind, omega_values, omega_times, omega_spacing = _omega(omega, n_steps, dt,
                                                                   float(r.max()))
-    x0a = np.zeros(n) if x0 is None else array1("x0", x0, n)
-    v0a = np.zeros(n) if v0 is None else array1("v0", v0, n)
+    x0a = np.zeros(n) if x0 is None else array1("x0", x0, n, MAX_TRAVEL)
+    v0a = np.zeros(n) if v0 is None else array1("v0", v0, n, MAX_CONVEYOR_SPEED)
     out = _core.simulate(
         lip=lip._spec(),
         friction=law._spec(),
@@ -810,8 +828,9 @@ def _body_inputs(
                          "(s_start, s_end) in m along the blade from the heel (for a design: "
                          "design.support())")
     extent = check_support(support, max(ds * (n - 1), ds))
-    states = [None if a is None else np.ascontiguousarray(array1(name, a, n))
-              for name, a in (("body_x0", body_x0), ("body_v0", body_v0))]
+    states = [None if a is None else np.ascontiguousarray(array1(name, a, n, bound))
+              for name, a, bound in (("body_x0", body_x0, MAX_TRAVEL),
+                                     ("body_v0", body_v0, MAX_CONVEYOR_SPEED))]
     return extent, states[0], states[1]
 
 

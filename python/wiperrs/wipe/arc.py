@@ -16,12 +16,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._common.checks import finite, integer_at_least
+from .._common.checks import integer_at_least
 from .._common.types import FloatArray
 from ..contact.blade import Blade
 from ..contact.screen import Screen
 from ..contact.solve import solve_contact_many
-from ..contact.surface import Surface, _angles, _as_point
+from ..contact.surface import Surface, _angles, _as_point, _within_reach
 from ..errors import InputError
 from .pattern import MAX_ARC_ANGLES, WipePattern
 
@@ -192,7 +192,7 @@ def contact_through_arc(
             f"must increase strictly (previous {theta[i - 1]})"
         )
     point = _as_point("spindle", spindle)
-    off = finite("offset", offset)
+    off = _within_reach("offset", offset)
     heights = surface.heights_along(blade, theta, spindle=point, offset=off)
     screens = [Screen.profile(row) for row in heights]
     batch = solve_contact_many(blade, screens, load, attachment, n_threads=n_threads)

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .._common.checks import finite, integer_at_least, positive
+from .._common.checks import finite, integer_at_least, positive, real_array
 from .._common.types import FloatArray
 from ..errors import InputError
 
@@ -144,10 +144,7 @@ class WipePattern:
                 f"{MAX_OMEGA:g} rad/s")
 
     def _check_table(self, motion: Any) -> FloatArray:
-        try:
-            table = np.array(motion, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InputError("motion must be 'sinusoidal' or an array of (t, theta) rows") from None
+        table = real_array("motion", motion)  # refuses a masked table, as every array
         if table.ndim != 2 or table.shape[1] != 2 or table.shape[0] < 3:
             raise InputError(
                 f"motion table must have shape (m, 2) with m >= 3 rows of (t, theta), got "
@@ -232,7 +229,7 @@ class WipePattern:
     # ---------------------------------------------------------------- evaluation
 
     def _phase(self, t: Any) -> tuple[FloatArray, bool]:
-        arr = np.asarray(t, dtype=np.float64)
+        arr = real_array("t", t)
         if not np.all(np.isfinite(arr)):
             raise InputError("t must be finite (s)")
         return arr, arr.ndim == 0

@@ -46,7 +46,7 @@ from .._common.checks import (
 from .._common.types import FloatArray
 from ..cases import NOMINAL_ATTACHMENT, NOMINAL_LOAD
 from ..contact.blade import Blade
-from ..contact.surface import Surface, _as_point
+from ..contact.surface import Surface, _as_point, _within_reach
 from ..dynamics.body import Body, support_extent
 from ..dynamics.friction import Stribeck, check_law
 from ..dynamics.lip import Lip
@@ -406,7 +406,7 @@ def _prepare(design: Any, surface: Any, pattern: Any, duration: float,
     duration = positive("duration", duration)
     chunk_s = _chunk(kw["chunk"])
     point = _as_point("spindle", kw["spindle"])
-    off = finite("offset", kw["offset"])
+    off = _within_reach("offset", kw["offset"])
     n_angles = integer_at_least("n_angles", kw["n_angles"], 2, MAX_ARC_ANGLES)
     rec = node_indices("record", kw["record"], inp.blade.n_nodes)
     spectrum = kw["spectrum"]
