@@ -17,7 +17,11 @@ as TOML: ``--set blade.precurvature='"design"'`` or plain ``design`` for a strin
 ``--json`` prints a machine-readable summary on stdout instead of the human one (standard
 JSON: a value that could not be computed is ``null``, never a bare ``NaN``). Output paths are
 checked before anything runs: two outputs of one command may not be the same file, nor an
-output one of its inputs.
+output one of its inputs, and an output's folder must exist (none is created; ``demo --out``
+creates its folder, and removes it again if stopped before writing into it). Values outside
+the ranges the study checked (:func:`wiperrs.validity.design_warnings`) are warnings on
+stderr, listed first in the ``--json`` summary's ``warnings``. ``optimise`` stopped by Ctrl-C
+writes nothing and exits 130, as every command does.
 
 Exit status (one line on stderr for every failure, never a traceback; set
 ``WIPERRS_DEBUG=1`` to see one for an internal error):
@@ -130,8 +134,7 @@ def _write(path: Path, fill: Callable[[IO[bytes]], object]) -> Path:
     write leaves no truncated file and keeps whatever was there. An OSError is a _WriteError
     naming the path (exit status 1)."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+    try:  # into an existing folder only (_output checked it): none is made silently
         with tmp.open("wb") as fh:
             fill(fh)
         os.replace(tmp, path)
@@ -175,7 +178,20 @@ def _output(option: str, value: str | None) -> Path | None:
         raise _UsageError(f"{option} {value!r} is invalid: give a file name")
     if path.is_dir():
         raise _UsageError(f"{option} {value}: is a folder: give a file name")
+    _folder_of(option, value, path)
     return path
+
+
+def _folder_of(option: str, value: str, path: Path) -> None:
+    """The output's folder must exist (none is created silently: a typo in a path would
+    scatter folders) and be a folder (not a file on the way)."""
+    folder = path.parent
+    on_the_way = next((p for p in (folder, *folder.parents) if p.exists()), None)
+    if on_the_way is not None and not on_the_way.is_dir():
+        raise _UsageError(f"{option} {value}: {on_the_way} is a file, not a folder")
+    if not folder.is_dir():
+        raise _UsageError(f"{option} {value}: the folder {folder} does not exist: create it "
+                          "first")
 
 
 def _plot_format(option: str, path: Path | None) -> None:
@@ -509,6 +525,10 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
         screens=_curvatures(args.screens) if args.screens is not None else None,
         max_iterations=args.max_iterations, worst_case=not args.mean,
         progress=sys.stderr.isatty() and not args.json, **wipe)
+    if best.interrupted:
+        # The API returns the best point so far on Ctrl-C; the command exits 130 as every
+        # command does, writing nothing (a half-optimised design is not an answer).
+        raise KeyboardInterrupt
     text = best.design.to_toml_string(header=(
         f"wiperrs optimise: {best.objective_name} over {len(best.cases)} case(s), vary "
         f"{', '.join(best.variables)}; {best.objective_before.max():.6g} -> "

@@ -52,6 +52,7 @@ def test_init_writes_the_reference_design_commented(capsys: pytest.CaptureFixtur
     assert Design.from_toml("wiperrs.toml") == Design.reference()
     err = _fails(capsys, ["init"])
     assert "wiperrs.toml exists: pass --force" in err
+    Path("sub").mkdir()  # an output's folder must exist (none is made silently)
     assert main(["init", "--force", "sub/other.toml"]) == 0
     assert Path("sub/other.toml").exists()
 
@@ -64,6 +65,7 @@ def test_contact_round_trip_through_toml(capsys: pytest.CaptureFixture[str]) -> 
     text = Path("wiperrs.toml").read_text().replace("curvature = 0.1\n", "curvature = 0.3\n")
     Path("low.toml").write_text(text.replace("load = 10.0\n", "load = 12.0\n"))
     capsys.readouterr()
+    Path("out").mkdir()
     summary = _json(capsys, ["contact", "low.toml", "--json", "-o", "out/low.npz"])
     design = Design.from_toml("low.toml")
     direct = wiperrs.solve_contact(design.blade, design.screen, design.load, design.attachment)

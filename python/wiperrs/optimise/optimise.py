@@ -137,6 +137,12 @@ def optimise_blade(
         optimiser stops short, ``converged`` is False, ``message`` says why, and the design
         is the best feasible point found.
 
+    Ctrl-C (KeyboardInterrupt) while the optimiser iterates (either stage) does not raise: it
+    returns the best feasible point found so far (the base design if none was), with
+    ``converged = False``, ``interrupted = True`` and a ``message`` that says so. Before the
+    iterations (checking the inputs, solving the base design) and after them (solving the
+    optimised design) it raises as usual.
+
     Raises
     ------
     InputError
@@ -191,7 +197,8 @@ def optimise_blade(
         cases=tuple(s.label for s in specs), objective_before=base_eval,
         objective_after=reported, converged=converged, message=message,
         iterations=n_iter, evaluations=problem.evaluations, variables=names,
-        objective_name=goal.label, omega=np.array([s.omega for s in specs]))
+        objective_name=goal.label, omega=np.array([s.omega for s in specs]),
+        interrupted=run.interrupted)
 
 
 def _combine(per_case: FloatArray, worst_case: bool) -> float:
@@ -247,6 +254,7 @@ class _Run:
         self.tol, self.max_iterations = tol, max_iterations
         self.history = [_combine(base_eval, worst_case)]
         self.best: tuple[float, FloatArray] | None = None
+        self.interrupted = False
         self.bar = _progress_bar(progress, max_iterations)
 
     def _eval(self, z: FloatArray) -> Any:
@@ -353,10 +361,19 @@ class _Run:
         return x if better or not self.feasible(start) else self.x0
 
     def solve(self) -> tuple[FloatArray | None, bool, str, int]:
+        """Run both stages; a Ctrl-C anywhere in them stops the run with the best feasible
+        point so far (``interrupted`` set), whichever stage it lands in."""
         try:
-            z0 = self.least_squares_start()
+            return self._solve()
         except KeyboardInterrupt:
-            return self._stopped("interrupted (KeyboardInterrupt)", 0)
+            self.interrupted = True
+            return self._stopped("interrupted (KeyboardInterrupt)", max(len(self.history) - 1, 0))
+        finally:
+            if self.bar is not None:
+                self.bar.close()
+
+    def _solve(self) -> tuple[FloatArray | None, bool, str, int]:
+        z0 = self.least_squares_start()
         self.x0 = z0.copy()
         if self.epigraph:
             z0 = np.append(z0, float(self._eval(z0).objective.max()) / self.scale)
@@ -368,15 +385,9 @@ class _Run:
             self.best = (_combine(e0.reported, self.worst_case), self.x0.copy())
         from scipy.optimize import minimize  # on first use: a slow import
 
-        try:
-            res = minimize(self.fun, z0, jac=True, method="SLSQP", bounds=bounds,
-                           constraints=self.constraints(), callback=self.callback,
-                           options={"maxiter": self.max_iterations, "ftol": self.tol})
-        except KeyboardInterrupt:
-            return self._stopped("interrupted (KeyboardInterrupt)", len(self.history) - 1)
-        finally:
-            if self.bar is not None:
-                self.bar.close()
+        res = minimize(self.fun, z0, jac=True, method="SLSQP", bounds=bounds,
+                       constraints=self.constraints(), callback=self.callback,
+                       options={"maxiter": self.max_iterations, "ftol": self.tol})
         x = np.clip(res.x[: self.vector.size], self.lo, self.hi)
         final = self._eval(x)
         if res.success and self.feasible(final):

@@ -41,6 +41,9 @@ class BladeOptimum:
         point it reached and ``message`` says why it stopped.
     message
         The optimiser's reason for stopping.
+    interrupted
+        Whether a Ctrl-C (KeyboardInterrupt) stopped the iterations: ``design`` is then the
+        best feasible point found before it (see :func:`wiperrs.optimise_blade`).
     iterations, evaluations
         Optimiser iterations and contact evaluations (each solves every case once).
     variables
@@ -65,6 +68,7 @@ class BladeOptimum:
     variables: tuple[str, ...]
     objective_name: str
     omega: FloatArray = field(repr=False)
+    interrupted: bool = False
 
     def __repr__(self) -> str:
         worst = int(np.argmax(self.objective_after))

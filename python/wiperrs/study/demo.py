@@ -71,16 +71,29 @@ def run_demo(out: Path | str = "wiperrs-demo", *, quick: bool = False,
     Parameters
     ----------
     out
-        Output folder (created if missing).
+        Output folder (created if missing; removed again if the run stops, by Ctrl-C or an
+        error, before writing anything into it).
     quick
         Shorter runs (the variants and checks are the same): what the tests run.
     progress
         Called with a short message as each part starts (``None``: silent).
     """
     say = progress or _quiet
-    start = time.perf_counter()
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)  # at once: a folder that cannot be made fails now
+    try:
+        return _study(out, quick, say)
+    except BaseException:
+        # Ctrl-C (or a failure) before anything was written leaves no empty folder behind.
+        if created and out.is_dir() and not any(out.iterdir()):
+            out.rmdir()
+        raise
+
+
+def _study(out: Path, quick: bool, say: Progress) -> DemoResult:
+    """The study itself, writing into ``out`` (which exists)."""
+    start = time.perf_counter()
     result = DemoResult(out=out)
     t_end = QUICK_SECONDS if quick else FULL_SECONDS
     say(f"findings 1-9 on the reference design and its variants ({t_end:g} s speed steps)")
