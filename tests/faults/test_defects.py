@@ -340,14 +340,24 @@ def test_exit_status_per_class(in_tmp: Path, capsys: pytest.CaptureFixture[str],
     assert main(["contact", "missing.toml"]) == 2
     assert main(["frob"]) == 2
     capsys.readouterr()
-    # 1: an output that cannot be written (I/O) -- for init as for every other command. (A
-    # folder that is a file: unwritable even for root.)
+    # 2 as well: an output whose folder is a file is bad input, refused before anything runs
+    # (issue 21, item 13; it was an I/O error from the write, "(File exists)").
     Path("plain").write_text("x")
-    assert main(["contact", *SMALL, "--out", "plain/c.npz"]) == 1
-    assert "plain/c.npz: cannot be written (" in _one_line_error(capsys)
-    assert main(["init", "plain/w.toml"]) == 1
-    assert "plain/w.toml: cannot be written" in _one_line_error(capsys)
+    assert main(["contact", *SMALL, "--out", "plain/c.npz"]) == 2
+    assert "plain is a file, not a folder" in _one_line_error(capsys)
     assert Path("plain").read_text() == "x"
+    # 1: an output that cannot be written (I/O) -- for init as for every other command (a
+    # full disk, as the rename into place would report it: unwritable even for root).
+    def full(*_: Any, **__: Any) -> Any:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("wiperrs.cli.os.replace", full)
+    assert main(["contact", *SMALL, "--out", "c.npz"]) == 1
+    assert "c.npz: cannot be written (No space left on device)" in _one_line_error(capsys)
+    assert main(["init", "w.toml"]) == 1
+    assert "w.toml: cannot be written" in _one_line_error(capsys)
+    assert not Path("c.npz").exists() and not Path("w.toml").exists()
+    monkeypatch.undo()
     # 1: a run that failed.
     def fail(*_: Any, **__: Any) -> Any:
         raise wiperrs.ConvergenceError("did not converge (test)")
