@@ -209,8 +209,9 @@ def test_masked_entries_are_refused(make: Any) -> None:
 
     with pytest.raises(InputError, match="masked entries"):
         make(masked)
-    # A masked array with nothing masked drops nothing: it is read as its data.
-    assert analysis.peak_to_peak(np.arange(4.0), np.ma.masked_array([0.0, 1, 2, 3])) == 3.0
+    # One rule (issue 21, item 11): a masked array with nothing masked is refused too.
+    with pytest.raises(InputError, match=r"is a masked array \(none masked\)"):
+        make(lambda n: np.ma.masked_array(np.ones(n)))
 
 
 def test_mu_refuses_none_and_nan_and_gives_the_limits_at_infinity() -> None:
@@ -339,14 +340,24 @@ def test_exit_status_per_class(in_tmp: Path, capsys: pytest.CaptureFixture[str],
     assert main(["contact", "missing.toml"]) == 2
     assert main(["frob"]) == 2
     capsys.readouterr()
-    # 1: an output that cannot be written (I/O) -- for init as for every other command. (A
-    # folder that is a file: unwritable even for root.)
+    # 2 as well: an output whose folder is a file is bad input, refused before anything runs
+    # (issue 21, item 13; it was an I/O error from the write, "(File exists)").
     Path("plain").write_text("x")
-    assert main(["contact", *SMALL, "--out", "plain/c.npz"]) == 1
-    assert "plain/c.npz: cannot be written (" in _one_line_error(capsys)
-    assert main(["init", "plain/w.toml"]) == 1
-    assert "plain/w.toml: cannot be written" in _one_line_error(capsys)
+    assert main(["contact", *SMALL, "--out", "plain/c.npz"]) == 2
+    assert "plain is a file, not a folder" in _one_line_error(capsys)
     assert Path("plain").read_text() == "x"
+    # 1: an output that cannot be written (I/O) -- for init as for every other command (a
+    # full disk, as the rename into place would report it: unwritable even for root).
+    def full(*_: Any, **__: Any) -> Any:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("wiperrs.cli.os.replace", full)
+    assert main(["contact", *SMALL, "--out", "c.npz"]) == 1
+    assert "c.npz: cannot be written (No space left on device)" in _one_line_error(capsys)
+    assert main(["init", "w.toml"]) == 1
+    assert "w.toml: cannot be written" in _one_line_error(capsys)
+    assert not Path("c.npz").exists() and not Path("w.toml").exists()
+    monkeypatch.undo()
     # 1: a run that failed.
     def fail(*_: Any, **__: Any) -> Any:
         raise wiperrs.ConvergenceError("did not converge (test)")
@@ -546,7 +557,7 @@ def test_the_reference_and_named_cases_are_inside_the_envelope() -> None:
                 for k in wiperrs.cases.CURVATURES:
                     assert solve_contact(REF, Screen.arc(k), load, att).warnings == ()
     with pytest.warns(ValidityWarning, match="1 of 2 contact results"):
-        batch = solve_contact_many(REF, [Screen.arc(0.5), Screen.arc(1e3)], 15.0)
+        batch = solve_contact_many(REF, [Screen.arc(0.5), Screen.arc(10.0)], 15.0)
     assert batch.warnings and all(n.startswith("screens[1]: ") for n in batch.warnings)
 
 

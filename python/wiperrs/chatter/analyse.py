@@ -8,11 +8,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _core
-from .._common.checks import array1, finite, integer_at_least, positive
+from .._common.checks import array1, integer_at_least, positive
 from .._common.types import FloatArray
 from ..dynamics.body import OWN_BODY, Body, DesignBody, check_body, check_support, with_body
 from ..dynamics.friction import check_law
 from ..dynamics.lip import Lip
+from ..dynamics.simulate import check_omega, mismatch
 from ..errors import InputError
 from .stability import Stability, from_core
 
@@ -34,7 +35,9 @@ def _forces(normal_force: ArrayLike, radius: ArrayLike) -> tuple[FloatArray, Flo
         raise InputError("radius must hold at least one node")
     if np.any(r < 0.0):
         raise InputError(f"radius[{int(np.argmax(r < 0.0))}] is invalid: allowed >= 0 m")
-    n = array1("normal_force", normal_force, r.size)
+    n = array1("normal_force", normal_force)
+    if n.size != r.size:
+        raise InputError(mismatch(n.size, r.size))
     if np.any(n < 0.0):
         raise InputError(f"normal_force[{int(np.argmax(n < 0.0))}] is invalid: allowed >= 0 N")
     return n, r
@@ -78,7 +81,8 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
         Distance of each node from the wiper spindle (m, >= 0): node ``i`` slides at
         ``omega * radius[i]``.
     omega
-        Wiper angular velocity (rad/s, finite); the analysis depends on ``|omega|`` only.
+        Wiper angular velocity (rad/s, within +-50:
+        :data:`wiperrs.dynamics.simulate.MAX_OMEGA`); the analysis depends on ``|omega|`` only.
     lip, friction
         The lip and the friction law (which must be one of the package's laws: their exact
         slope is what the analysis linearises with).
@@ -115,7 +119,7 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
         raise InputError(f"lip must be a wiperrs.Lip, got {type(lip).__name__}")
     law = check_law(friction)
     n, r = _forces(normal_force, radius)
-    w = finite("omega", omega)
+    w = check_omega("omega", omega)
     ds = _node_length(node_length, r)
     k = _modes(modes, r.size)
     b, extent = body_args(body, support, r.size, ds)
@@ -154,11 +158,14 @@ def analyse(design: Design, *, contact: Contact | None = None, omega: float | No
     (6, False)
     """
     design = with_body(design, body)
-    from ..contact.solve import solve_contact
+    from ..contact.solve import Contact, solve_contact
     from ..design import Design
 
     if not isinstance(design, Design):
         raise InputError(f"design must be a wiperrs.Design, got {type(design).__name__}")
+    if contact is not None and not isinstance(contact, Contact):
+        raise InputError("contact must be a wiperrs.Contact (from wiperrs.solve_contact) or "
+                         f"None, got {type(contact).__name__}")
     c = contact if contact is not None else solve_contact(design.blade, design.screen,
                                                           design.load, design.attachment)
     if c.force.size != design.blade.n_nodes:

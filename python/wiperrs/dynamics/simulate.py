@@ -57,6 +57,9 @@ NormalForce: TypeAlias = ArrayLike | tuple[ArrayLike, ArrayLike]
 Method = Literal["rk4", "dopri5"]
 _METHODS = ("rk4", "dopri5")
 _MIN_RTOL = 100 * float(np.finfo(np.float64).eps)
+#: Largest absolute tolerance (m): the lip flips over at 1 mm of travel
+#: (:data:`wiperrs.reference.LIP_FLIP_TRAVEL`), so a looser one controls no error at all.
+MAX_ATOL = 1e-3
 #: Most time steps of one run (``t_end / dt``): at the core's ~15 ns per node-step a billion
 #: steps of the 308-node lip take over an hour (and of one node 15 s); a longer run is a wipe
 #: run: :func:`wiperrs.simulate_wipe` streams it to a store in chunks and can be resumed.
@@ -394,6 +397,48 @@ MAX_RADIUS = 100.0
 MAX_NODE_FORCE = 1e4
 
 
+#: Largest |wiper angular speed| (rad/s): the fastest wipers (75 cycles/min over 110 degrees)
+#: peak near 7.5 rad/s; 50 rad/s is 8 turns a second. A value beyond is no wipe (135 is
+#: degrees per second typed as rad/s).
+MAX_OMEGA = 50.0
+
+
+def check_omega(name: str, value: Any) -> float:
+    """A wiping angular speed (rad/s) within ``+-MAX_OMEGA``."""
+    x = finite(name, value)
+    if abs(x) > MAX_OMEGA:
+        hint = (f" ({x:g} degrees per second would be {math.radians(x):.4g} rad/s)"
+                if abs(math.radians(x)) <= MAX_OMEGA else "")
+        raise InputError(f"{name} = {x:g} is invalid: allowed -{MAX_OMEGA:g} to {MAX_OMEGA:g} "
+                         f"rad/s{hint}")
+    return x
+
+
+#: Largest conveyor speed ``|omega| r`` of :func:`simulate` (m/s): the chain is also driven far
+#: beyond a wiper to check it (the closed-form tests slide at 1e4 m/s to keep the slip of one
+#: sign); beyond 1e5 m/s nothing slides, and 1e308 rad/s overflows the state.
+MAX_CONVEYOR_SPEED = 1e5
+
+
+#: Largest initial displacement (m): a thousand times the lip's flip travel (1 mm); beyond it
+#: the state is no lip (1e308 overflowed in the first step).
+MAX_TRAVEL = 1.0
+
+
+def _omega_range(name: str, values: FloatArray, times: FloatArray | None,
+                 reach: float) -> None:
+    """Every speed (rad/s) drives the conveyor at the farthest node (``reach`` m from the
+    spindle) within :data:`MAX_CONVEYOR_SPEED`; the first beyond is named."""
+    limit = MAX_CONVEYOR_SPEED / reach if reach > 0.0 else math.inf
+    far = np.flatnonzero(np.abs(values) > limit)
+    if far.size:
+        i = int(far[0])
+        when = "" if times is None else f" at t = {times[i]:g} s"
+        raise InputError(f"{name} = {values[i]:g}{when} is invalid: allowed -{limit:.4g} to "
+                         f"{limit:.4g} rad/s (a conveyor speed of at most "
+                         f"{MAX_CONVEYOR_SPEED:g} m/s at radius {reach:g} m)")
+
+
 def _radius(radius: ArrayLike) -> FloatArray:
     r = array1("radius", radius, max_abs=MAX_RADIUS)
     if r.size == 0:
@@ -447,6 +492,8 @@ def _forces(
                 f"normal_force times[{i}] = {times[i]} is not after times[{i - 1}] = "
                 f"{times[i - 1]}: times must be strictly increasing")
         table = real_array("normal_force forces", normal_force[1])
+        if table.ndim == 2 and table.shape[0] == times.size and table.shape[1] != n:
+            raise InputError(mismatch(table.shape[1], n, "normal_force forces has {} columns"))
         if table.shape != (times.size, n):
             raise InputError(
                 f"normal_force forces has shape {table.shape}, expected "
@@ -455,9 +502,18 @@ def _forces(
         _check_forces(table)
         table.setflags(write=False)
         return (times, table), np.ascontiguousarray(table), times
-    f = array1("normal_force", normal_force, n)
+    f = array1("normal_force", normal_force)
+    if f.size != n:
+        raise InputError(mismatch(f.size, n))
     _check_forces(f)
     return f, np.ascontiguousarray(f.reshape(1, n)), None
+
+
+def mismatch(forces: int, nodes: int, what: str = "normal_force has {} values") -> str:
+    """The message for forces and radii of different lengths: either may be the wrong one,
+    so both are named."""
+    return (f"{what.format(forces)} and radius {nodes}: both give one value per node, so "
+            "their lengths must match")
 
 
 def _check_forces(f: NDArray[np.float64]) -> None:
@@ -520,9 +576,21 @@ def _sample_callable(omega: Callable[[Any], Any], times: FloatArray) -> FloatArr
 
 
 def _omega(
+    omega: Omega, n_steps: int, dt: float, reach: float
+) -> tuple[str, FloatArray, FloatArray | None, float | None]:
+    """(kind, values, times, spacing) for the core, every speed checked against the
+    conveyor's limit at ``reach`` (m, the farthest node)."""
+    kind, values, times, spacing = _omega_values(omega, n_steps, dt)
+    grid = times if spacing is None else np.asarray(spacing * np.arange(values.size),
+                                                    dtype=np.float64)
+    _omega_range("omega" if kind == "constant" else "omega(t)" if spacing else "omega values",
+                 values, None if kind == "constant" else grid, reach)
+    return kind, values, times, spacing
+
+
+def _omega_values(
     omega: Omega, n_steps: int, dt: float
 ) -> tuple[str, FloatArray, FloatArray | None, float | None]:
-    """(kind, values, times, spacing) for the core."""
     if callable(omega):
         spacing = 0.5 * dt
         allocation(f"omega(t) sampled at {2 * n_steps + 1} times (every dt/2)",
@@ -587,12 +655,13 @@ def simulate(
         Distance of each node from the wiper spindle (m, >= 0); its length is the node count.
         The conveyor under node ``i`` moves at ``omega(t) * radius[i]``.
     omega
-        Wiping angular speed (rad/s): a constant (a step at ``t = 0``, the lip starting at
-        rest), a table ``(times, values)`` interpolated linearly (held outside), or a
-        callable of ``t``. A callable is sampled once, on the grid ``t = j dt/2`` (the RK4
-        stage times ``t_k`` and ``t_k + dt/2``) — called once with the array of all grid
-        times if it accepts arrays, else once per time — and interpolated linearly between
-        grid points for dopri5's stage times.
+        Wiping angular speed (rad/s; every value, sampled or tabled, drives the conveyor at
+        the farthest node at most :data:`MAX_CONVEYOR_SPEED`): a constant (a step at
+        ``t = 0``, the lip starting at rest), a table ``(times, values)`` interpolated
+        linearly (held outside), or a callable of ``t``. A callable is sampled once, on the
+        grid ``t = j dt/2`` (the RK4 stage times ``t_k`` and ``t_k + dt/2``) — called once
+        with the array of all grid times if it accepts arrays, else once per time — and
+        interpolated linearly between grid points for dopri5's stage times.
     t_end
         End time (s); the run stops at the last sample time not after it.
     lip
@@ -619,15 +688,17 @@ def simulate(
         The most steps the run may take: RK4 runs longer than this are refused before they
         start; dopri5 stops with a :class:`~wiperrs.SimulationError` once it has tried this
         many (a stiff lip at tight tolerances). Default: :data:`MAX_STEPS` for RK4,
-        :data:`DOPRI5_MAX_STEPS` for dopri5.
+        :data:`DOPRI5_MAX_STEPS` for dopri5; allowed 1 to :data:`MAX_STEPS`.
     x0, v0
-        Initial displacement (m) and velocity (m/s) per node; default rest.
+        Initial displacement (m, within ``+-MAX_TRAVEL``) and velocity (m/s, within
+        ``+-MAX_CONVEYOR_SPEED``) per node; default rest.
     node_length
         Length of blade each node stands for (m). Required for a single node (the paper's
         single-MSD model); otherwise defaults to the node spacing
         ``(radius[-1] - radius[0]) / (n - 1)`` (equal spacing is checked).
     rtol, atol
-        dopri5 tolerances (relative >= 100 eps, absolute > 0).
+        dopri5 tolerances: relative in ``[100 eps, 1)``, absolute in ``(0, MAX_ATOL]`` (m).
+        RK4 does not use them, but they are checked the same way with either method.
     energy
         Also integrate the energy balance (friction work, dissipation, stored energy).
     body
@@ -639,7 +710,8 @@ def simulate(
         ``(s_start, s_end)`` in m along the blade from the heel node (for a design,
         :meth:`wiperrs.Design.support`).
     body_x0, body_v0
-        With a body, its initial displacement (m) and velocity (m/s) per node (default rest),
+        With a body, its initial displacement (m) and velocity (m/s) per node (default rest;
+        bounded as ``x0`` and ``v0``),
         projected on the kept modes (:attr:`~wiperrs.Body.mode_cutoff`).
 
     Returns
@@ -682,19 +754,18 @@ def simulate(
     sample_rate = positive("sample_rate", sample_rate)
     if method not in _METHODS:
         raise InputError(f"method = {method!r} is invalid: allowed 'rk4' or 'dopri5'")
-    rtol = positive("rtol", rtol)
-    atol = positive("atol", atol)
-    if method == "dopri5" and not _MIN_RTOL <= rtol < 1.0:
-        raise InputError(f"rtol = {rtol} is invalid: allowed in [2.2e-14 (100 eps), 1)")
+    rtol, atol = _tolerances(rtol, atol)
     energy = flag("energy", energy)
+    step_budget = _max_steps(max_steps, method)
     stored_force, rows, force_times = _forces(normal_force, n)
     rec = node_indices("record", record, n)
     body = check_body(body)
     support, bx0, bv0 = _body_inputs(body, support, body_x0, body_v0, n, ds)
     n_steps = check_run_size(t_end, dt, sample_rate, n if rec is None else len(rec), energy)
-    omega_kind, omega_values, omega_times, omega_spacing = _omega(omega, n_steps, dt)
-    x0a = np.zeros(n) if x0 is None else array1("x0", x0, n)
-    v0a = np.zeros(n) if v0 is None else array1("v0", v0, n)
+    omega_kind, omega_values, omega_times, omega_spacing = _omega(omega, n_steps, dt,
+                                                                  float(r.max()))
+    x0a = np.zeros(n) if x0 is None else array1("x0", x0, n, MAX_TRAVEL)
+    v0a = np.zeros(n) if v0 is None else array1("v0", v0, n, MAX_CONVEYOR_SPEED)
     out = _core.simulate(
         lip=lip._spec(),
         friction=law._spec(),
@@ -718,7 +789,7 @@ def simulate(
         rtol=rtol,
         atol=atol,
         energy=energy,
-        max_steps=_max_steps(max_steps, method),
+        max_steps=step_budget,
         body=None if body is None else body._spec(),
         support=support,
         body_x0=bx0,
@@ -757,15 +828,29 @@ def _body_inputs(
                          "(s_start, s_end) in m along the blade from the heel (for a design: "
                          "design.support())")
     extent = check_support(support, max(ds * (n - 1), ds))
-    states = [None if a is None else np.ascontiguousarray(array1(name, a, n))
-              for name, a in (("body_x0", body_x0), ("body_v0", body_v0))]
+    states = [None if a is None else np.ascontiguousarray(array1(name, a, n, bound))
+              for name, a, bound in (("body_x0", body_x0, MAX_TRAVEL),
+                                     ("body_v0", body_v0, MAX_CONVEYOR_SPEED))]
     return extent, states[0], states[1]
+
+
+def _tolerances(rtol: Any, atol: Any) -> tuple[float, float]:
+    """dopri5's tolerances, checked whichever the method (RK4 ignores them, but a value out of
+    range is refused all the same, so that switching the method never meets a new error)."""
+    r = finite("rtol", rtol)
+    if not _MIN_RTOL <= r < 1.0:
+        raise InputError(f"rtol = {r} is invalid: allowed in [2.2e-14 (100 eps), 1)")
+    a = positive("atol", atol)
+    if a > MAX_ATOL:
+        raise InputError(f"atol = {a:g} is invalid: allowed > 0 to {MAX_ATOL:g} m")
+    return r, a
 
 
 def _max_steps(max_steps: int | None, method: str) -> int:
     if max_steps is None:
         return MAX_STEPS if method == "rk4" else DOPRI5_MAX_STEPS
-    return integer_at_least("max_steps", max_steps, 1)
+    # Bounded before any conversion: the core counts steps in 64-bit integers.
+    return integer_at_least("max_steps", max_steps, 1, MAX_STEPS)
 
 
 def _omega_at(t: FloatArray, kind: str, values: FloatArray, times: FloatArray | None,

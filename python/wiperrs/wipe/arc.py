@@ -16,19 +16,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._common.checks import finite, integer_at_least
+from .._common.checks import integer_at_least
 from .._common.types import FloatArray
 from ..contact.blade import Blade
 from ..contact.screen import Screen
 from ..contact.solve import solve_contact_many
-from ..contact.surface import Surface, _angles, _as_point
+from ..contact.surface import Surface, _angles, _as_point, _within_reach
 from ..errors import InputError
-from .pattern import WipePattern
+from .pattern import MAX_ARC_ANGLES, WipePattern
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["DEFAULT_ARC_ANGLES", "ArcContact", "contact_through_arc"]
+__all__ = ["DEFAULT_ARC_ANGLES", "MAX_ARC_ANGLES", "ArcContact", "contact_through_arc"]
 
 #: Grid angles over a pattern's arc when none are given (1.5 degrees apart over 90 degrees).
 DEFAULT_ARC_ANGLES = 61
@@ -162,7 +162,7 @@ def contact_through_arc(
     spindle, offset
         Where the blade line runs (see :meth:`wiperrs.Surface.profile`).
     n_angles
-        Grid size when ``angles`` is a pattern (>= 2).
+        Grid size when ``angles`` is a pattern (2 to :data:`MAX_ARC_ANGLES`).
     n_threads
         Threads for the batch (None: all).
 
@@ -177,20 +177,22 @@ def contact_through_arc(
     if not isinstance(blade, Blade):
         raise InputError(f"blade must be a wiperrs.Blade, got {type(blade).__name__}")
     if isinstance(angles, WipePattern):
-        theta = angles.angles(integer_at_least("n_angles", n_angles, 2))
+        theta = angles.angles(integer_at_least("n_angles", n_angles, 2, MAX_ARC_ANGLES))
+        where = f"n_angles = {n_angles} over arc = {angles.arc:g} rad: angle "
     else:
         theta = _angles("angles", angles)
         if theta.size == 0:
             raise InputError("angles must hold at least one wipe angle (rad)")
-        step = np.diff(theta)
-        if np.any(step <= 0.0):
-            i = int(np.flatnonzero(step <= 0.0)[0]) + 1
-            raise InputError(
-                f"angles[{i}] = {theta[i]} is invalid: angles must increase strictly "
-                f"(previous {theta[i - 1]})"
-            )
+        where = "angles["
+    step = np.diff(theta)
+    if np.any(step <= 0.0):  # the pattern's grid too: its angles must be distinct floats
+        i = int(np.flatnonzero(step <= 0.0)[0]) + 1
+        raise InputError(
+            f"{where}{i}{']' if where == 'angles[' else ''} = {theta[i]} is invalid: angles "
+            f"must increase strictly (previous {theta[i - 1]})"
+        )
     point = _as_point("spindle", spindle)
-    off = finite("offset", offset)
+    off = _within_reach("offset", offset)
     heights = surface.heights_along(blade, theta, spindle=point, offset=off)
     screens = [Screen.profile(row) for row in heights]
     batch = solve_contact_many(blade, screens, load, attachment, n_threads=n_threads)
