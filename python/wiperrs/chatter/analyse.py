@@ -100,11 +100,13 @@ def analyse_forces(normal_force: ArrayLike, radius: ArrayLike, omega: float, *, 
         mode and pair, each pair counted once), the mode shapes the lip's part,
         ``body_shape`` the body's nodal part, ``node_damping`` the lip's tie damping with
         friction. The rightmost modes come from shift-invert Arnoldi where an
-        argument-principle count certifies them (blades of up to 16 nodes), else from the
-        dense solve of the whole spectrum (``solver == "dense"``): at 308 nodes with the
-        reference's 5 kHz cutoff (12 kept modes) a solve of order 640, about 4 times
-        faster than the nodal body's order 1232. Refused beyond 320 nodes with every mode
-        kept, or 640 nodes plus kept modes.
+        argument-principle count certifies them (``certified``), else from the dense solve
+        of the whole spectrum (``solver == "dense"``). With the reference's 5 kHz cutoff
+        (12 kept modes at 308 nodes) the count certifies a stable blade's and a moderately
+        unstable one's rightmost modes in about 0.3 s; deep on the falling branch the
+        lip's band is too ill-conditioned to count and the dense solve (order 640, about
+        0.7 s) runs. With every mode kept the dense solve is of order 1232 (about 2.5 s).
+        Refused beyond 320 nodes with every mode kept, or 640 nodes plus kept modes.
 
     Examples
     --------

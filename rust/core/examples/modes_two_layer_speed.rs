@@ -45,7 +45,7 @@ fn main() {
     let force: Vec<f64> = (0..n)
         .map(|i| 15.0 * ds * if i == 0 || i == n - 1 { 0.5 } else { 1.0 })
         .collect();
-    for (body, omega) in bodies.iter().flat_map(|b| [1.0, 1.5, 2.36].map(|w| (b, w))) {
+    for (body, omega) in bodies.iter().flat_map(|b| [2.36, 1.5, 1.0].map(|w| (b, w))) {
         let problem = Sliding {
             lip,
             node_length: ds,

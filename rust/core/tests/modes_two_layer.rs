@@ -404,29 +404,28 @@ fn on_the_kept_body_modes_the_spectrum_equals_an_independent_dense_solve() {
 }
 
 #[test]
-fn on_the_kept_body_modes_the_rightmost_are_certified_on_a_small_blade() {
-    let c = Case::new(12, 1.5);
-    let mut b = body();
-    b.mode_cutoff = 2e4;
-    let right = c.analyse(&b, Which::Rightmost(4));
-    let want = {
-        let mut v = companion_eigenvalues(&reduced_matrices(&c, &b, 2e4));
-        v.sort_by(|a, b| b.0.total_cmp(&a.0));
-        v
-    };
-    let got = eigen(&right);
-    for j in 0..4 {
-        let rel = worst_match(&got[j..=j], &want[j..=j]);
-        assert!(
-            rel < 1e-9,
-            "mode {j}: {:?} vs {:?}: {rel:e}",
-            got[j],
-            want[j]
-        );
+fn on_the_kept_body_modes_six_rightmost_at_308_nodes_are_certified() {
+    // The reference's mesh and cutoff: stable at 2.36 rad/s (the arm's yaw mode and the
+    // rail's bending modes are the rightmost), unstable at 1.5 (the lip's band).
+    for omega in [2.36, 1.5] {
+        let c = Case::new(308, omega);
+        let mut b = body();
+        b.mode_cutoff = 5e3;
+        let right = c.analyse(&b, Which::Rightmost(6));
+        assert_eq!(right.solver, Solver::ShiftInvert, "omega {omega}");
+        assert!(right.certified);
+        let all = eigen(&c.analyse(&b, Which::All));
+        let got = eigen(&right);
+        for j in 0..6 {
+            let rel = worst_match(&got[j..=j], &all[j..=j]);
+            assert!(
+                rel < 1e-9,
+                "omega {omega} mode {j}: {:?} vs {:?}: {rel:e}",
+                got[j],
+                all[j]
+            );
+        }
     }
-    // Counted and certified: the shift-invert path, not the dense fallback.
-    assert_eq!(right.solver, Solver::ShiftInvert);
-    assert!(right.certified);
 }
 
 /// Steady sliding of both layers: the lip's `x*` and the body's nodal `y*` of `K z* = F`

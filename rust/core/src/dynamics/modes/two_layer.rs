@@ -15,31 +15,38 @@
 //! interleaved banded order below ([`band`]). The solvers are the same for both.
 //!
 //! Solvers:
-//! - [`Which::All`]: the dense real Schur of the `4n x 4n` first-order matrix ([`dense`]),
-//!   each eigenvalue then polished on the banded `P(lambda)` ([`arnoldi::refine`]);
-//!   [`Solver::Dense`], not certified (as the chain's dense solver), up to
-//!   [`DENSE_MAX_NODES`].
-//! - [`Which::Rightmost`]: shift-invert Arnoldi ([`arnoldi`]) about four shifts on the right
-//!   of the spectrum (`Re s` = the bound below, `Im s` across the lip's band), then about
-//!   shifts just right of the k-th found at the frequencies of the found ones; the most
-//!   promising Ritz pairs polished to a backward error of 1e-12 (kept only if their
+//! - [`Which::All`]: the dense real Schur of the first-order matrix ([`dense`]; order `4n`
+//!   nodal, `2(n + m)` modal), each eigenvalue then polished on `P(lambda)`
+//!   ([`arnoldi::refine`]); [`Solver::Dense`], not certified (as the chain's dense solver),
+//!   up to [`DENSE_MAX_NODES`] nodes (nodal) or 640 nodes plus modes (modal).
+//! - [`Which::Rightmost`]: shift-invert Arnoldi ([`arnoldi`]) about first shifts (nodal:
+//!   four on the right edge of the spectrum, `Re s` = the bound below, `Im s` across the
+//!   lip's band; modal: just right of the rightmost roots of the diagonal pencil, which
+//!   include every body mode on its own), then about shifts just right of the k-th found at
+//!   the frequencies of the found ones; the converged Ritz pairs (smallest Arnoldi residual
+//!   first) polished to a backward error of 1e-12, row by row (kept only if their
 //!   first-order error bound is below 1e-7 of their modulus: the lip's band is non-normal).
 //!   Then [`count`] shows (up to the rounding of evaluating `det P` and the phase tracking's
-//!   step control: strong evidence, not a proof) how many eigenvalues lie to the right
-//!   of a line left of the k-th reported one, by the argument principle on `det P(lambda)`
-//!   (O(n) per point from the banded LU) around the box that holds every eigenvalue right of
-//!   that line: every eigenvalue has `Re lambda <= max_i (-mu'_i N_i)^+ / m_l,i` (`C` less
-//!   the friction is positive semi-definite, so the scalar quadratic of any eigenvector has
-//!   roots no further right) and a complex one `|lambda|^2 <= max eig M^-1 K` (Gershgorin).
+//!   step control: strong evidence, not a proof) how many eigenvalues lie to the right of
+//!   a line left of the k-th reported one, by the argument principle around the box that
+//!   holds every eigenvalue right of that line: every eigenvalue has
+//!   `Re lambda <= max_i (-mu'_i N_i)^+ / m_l,i` (`C` less the friction is positive
+//!   semi-definite, so the scalar quadratic of any eigenvector has roots no further right)
+//!   and a complex one `|lambda|^2 <= max eig M^-1 K` (Gershgorin). The phase tracked is
+//!   that of `det P` over a reference whose zeros right of the line are known: on the modal
+//!   body the lip on a held body (`det P / det A`, the modal Schur complement's determinant,
+//!   with `A`'s eigenvalues from the chain's certified solver), else the diagonal pencil.
 //!   When the count equals the number found there, the result is certified
 //!   ([`Solver::ShiftInvert`]); otherwise (or when the count takes more than its budget of
-//!   determinant evaluations) the dense solver runs ([`Solver::Dense`], not certified). The
-//!   count fits its budget only on toy blades (up to [`COUNT_MAX_NODES`]): beyond, the dense
-//!   solver runs directly, and beyond [`DENSE_MAX_NODES`] the analysis is refused
-//!   (uncounted, the shift-invert result misses modes). So at 308 nodes the rightmost modes
-//!   are the dense solve's today (2-3 s): whenever the blade is stable they are the body's
-//!   mesh bending modes (all near `-(c_b + c_l) / (2 m_b)`, up to MHz), which no shift across
-//!   the lip's band finds, and a count along the box's 1e7 rad/s height passes every one.
+//!   determinant evaluations) the dense solver runs ([`Solver::Dense`], not certified). On
+//!   the nodal body the count fits its budget only on toy blades (up to
+//!   [`COUNT_MAX_NODES`]): beyond, the dense solver runs directly (at 308 nodes the
+//!   rightmost of a stable blade are the mesh's bending modes near
+//!   `-(c_b + c_l) / (2 m_b)`, up to MHz, which the count's 1e7 rad/s box passes). On the
+//!   modal body it is tried at every size: at 308 nodes with the reference's 12 modes it
+//!   certifies a stable blade's and a moderately unstable one's 6 rightmost (about 0.3 s,
+//!   two thousand evaluations of O(n m^2)); deep on the falling branch the lip's band is
+//!   too ill-conditioned to count and the dense solve runs.
 mod arnoldi;
 mod arrow;
 mod band;
@@ -61,13 +68,10 @@ use crate::dynamics::body::{Body, TwoLayerModel};
 use crate::dynamics::two_layer::ModalBody;
 use crate::error::{Error, Result};
 
-/// The largest blade on which the count is tried before the dense fallback: beyond it the
-/// count does not fit its budget of determinant evaluations, so trying would only add its
-/// cost to the dense solve's. Measured on the nodal body: 12 nodes fit, 20 do not (the
-/// count's left edge passes every eigenvalue's height, the mesh's bending modes up to MHz
-/// among them). On the body's kept modes at 308 nodes those are gone, but the line left of
-/// the 6th eigenvalue cuts the lip's band of several hundred eigenvalues near 300 Hz: 4000
-/// evaluations (1 s) reach 80 % of the left edge.
+/// The largest nodal blade on which the count is tried before the dense fallback: beyond
+/// it the count does not fit its budget of determinant evaluations, so trying would only
+/// add its cost to the dense solve's (measured: 12 nodes fit, 20 do not; the count's left
+/// edge passes every eigenvalue's height, the mesh's bending modes up to MHz among them).
 const COUNT_MAX_NODES: usize = 16;
 
 /// Backward error the polished eigenpairs reach (rounding allows about `1e-16 * dim`).
@@ -101,8 +105,14 @@ pub fn analyse_two_layer(
             check_dense_size(n + modal.count(), 2 * DENSE_MAX_NODES, MODAL_LIMIT)?;
             let arrow = Arrow::new(&model, &modal, &friction)?;
             let top = top_frequency(&modal, &model);
-            let shifts = diagonal_shifts(&arrow, options.which);
-            return case.solve(&arrow, (n <= COUNT_MAX_NODES, shifts), top, cancel);
+            let shifts = diagonal_shifts(&arrow, options.which, modal.count());
+            let lip = lip_alone(problem, options.which, cancel)?;
+            let start = Start {
+                count: lip.is_some(),
+                shifts,
+                lip,
+            };
+            return case.solve(&arrow, start, top, cancel);
         }
     }
     check_dense_size(n, DENSE_MAX_NODES, NODAL_LIMIT)?;
@@ -112,7 +122,19 @@ pub fn analyse_two_layer(
     let ladder = (0..4)
         .map(|j| C64::new(bound + 1.0, top * j as f64 / 3.0))
         .collect();
-    case.solve(&pencil, (n <= COUNT_MAX_NODES, ladder), top, cancel)
+    let start = Start {
+        count: n <= COUNT_MAX_NODES,
+        shifts: ladder,
+        lip: None,
+    };
+    case.solve(&pencil, start, top, cancel)
+}
+
+/// How the shift-invert search starts (see [`Search`]).
+struct Start {
+    count: bool,
+    shifts: Vec<C64>,
+    lip: Option<Vec<(C64, f64)>>,
 }
 
 /// What the analysis of one steady sliding reads.
@@ -126,12 +148,12 @@ struct Case<'a> {
 
 impl Case<'_> {
     /// The analysis on the linearisation `p`: `count` whether the shift-invert result may be
-    /// certified by the count, `shifts` where its search starts, `top` the highest frequency
-    /// its shifts must reach (rad/s).
+    /// certified by the count, `shifts` where its search starts, `lip` the count's reference
+    /// on the modal body, `top` the highest frequency its shifts must reach (rad/s).
     fn solve<P: Linear>(
         &self,
         p: &P,
-        (count, shifts): (bool, Vec<C64>),
+        Start { count, shifts, lip }: Start,
         top: f64,
         cancel: Option<&Cancel>,
     ) -> Result<Stability> {
@@ -142,6 +164,7 @@ impl Case<'_> {
             top,
             count,
             shifts,
+            lip,
         };
         let found = eigenpairs(p, &search, self.options.which, cancel)?;
         let wanted = wanted(self.options.which, found.pairs.len())?;
@@ -257,6 +280,9 @@ struct Search {
     top: f64,
     count: bool,
     shifts: Vec<C64>,
+    /// The lip on a held body's eigenvalues and inclusion radii (the count's reference on
+    /// the modal body).
+    lip: Option<Vec<(C64, f64)>>,
 }
 
 /// The eigenpairs `which` asks for (see the module notes).
@@ -415,7 +441,11 @@ fn rightmost<P: Linear>(
             .filter(|q| q.lambda.re > line)
             .map(weight)
             .sum::<usize>();
-        let counted = count::right_of(p, line, bound, cancel)?;
+        let reference = match &search.lip {
+            Some(values) => count::Reference::Lip(values.clone()),
+            None => count::Reference::diagonal(p),
+        };
+        let counted = count::right_of(p, &reference, line, bound, cancel)?;
         certified = counted == Some(right);
     }
     Ok(Found {
@@ -426,8 +456,10 @@ fn rightmost<P: Linear>(
     })
 }
 
-/// Run Arnoldi about each shift and polish the most promising Ritz values into `pairs`
-/// (kept in reporting order): the `k + 8` rightmost not yet known.
+/// Run Arnoldi about each shift and polish the best converged Ritz pairs into `pairs`
+/// (kept in reporting order): of those not yet known, `k + 8` and one per shift, the
+/// smallest Arnoldi residuals first (the converged ones near each shift, not the rightmost
+/// unconverged ones, which crowd out the body's modes).
 fn harvest<P: Linear>(
     p: &P,
     shifts: &[C64],
@@ -436,23 +468,27 @@ fn harvest<P: Linear>(
     pairs: &mut Vec<Polished>,
     cancel: Option<&Cancel>,
 ) -> Result<()> {
-    let mut raw: Vec<(C64, Vec<C64>)> = Vec::new();
+    let mut raw: Vec<arnoldi::Ritz> = Vec::new();
     for &s in shifts {
         raw.extend(arnoldi::ritz(p, s, steps, cancel)?);
     }
-    raw.retain(|(l, _)| l.re.is_finite() && l.im.is_finite() && l.im >= -1e-9 * l.norm());
-    raw.sort_by(|a, b| b.0.re.total_cmp(&a.0.re));
+    raw.retain(|r| {
+        let l = r.lambda;
+        l.re.is_finite() && l.im.is_finite() && l.im >= -1e-9 * l.norm()
+    });
+    raw.sort_by(|a, b| a.residual.total_cmp(&b.residual));
     let mut tried = 0;
-    for (l, z) in raw {
-        if tried >= k + 8 {
+    for r in raw {
+        if tried >= k + 8 + shifts.len() {
             break;
         }
+        let l = r.lambda;
         let known = pairs
             .iter()
             .any(|q| (q.lambda - l).norm() <= 1e-6 * l.norm());
         if !known {
             tried += 1;
-            add_pair(p, pairs, l, z)?;
+            add_pair(p, pairs, l, r.z)?;
         }
     }
     sort(pairs);
@@ -523,9 +559,9 @@ fn top_frequency(modal: &ModalBody, model: &TwoLayerModel) -> f64 {
 
 /// First shifts of the modal search: just right of the rightmost roots of the diagonal
 /// pencil ([`diagonal_roots`]: each lip node on its tie, each body mode on its own), one per
-/// neighbourhood, `k + 2` of them for the `k` rightmost (the lip's band, its roots side by
-/// side, takes one).
-fn diagonal_shifts<P: Linear>(p: &P, which: Which) -> Vec<C64> {
+/// neighbourhood, `k + 2 + modes` of them for the `k` rightmost (every body mode may be
+/// among them; the lip's band, its roots side by side, takes few).
+fn diagonal_shifts<P: Linear>(p: &P, which: Which, modes: usize) -> Vec<C64> {
     let k = match which {
         Which::Rightmost(k) => k,
         Which::All => return Vec::new(),
@@ -534,7 +570,7 @@ fn diagonal_shifts<P: Linear>(p: &P, which: Which) -> Vec<C64> {
     roots.sort_by(|a, b| b.re.total_cmp(&a.re));
     let mut shifts: Vec<C64> = Vec::new();
     for z in roots {
-        if shifts.len() >= k + 2 {
+        if shifts.len() >= k + 2 + modes {
             break;
         }
         let s = z + C64::new(0.1 * z.re.abs() + 1.0, 0.0);
@@ -546,4 +582,33 @@ fn diagonal_shifts<P: Linear>(p: &P, which: Which) -> Vec<C64> {
         }
     }
     shifts
+}
+
+/// The lip on a held body (the chain on its tie: [`super::analyse`]): every eigenvalue with
+/// its inclusion radius, when the chain's solver certifies them (None otherwise, or when
+/// every eigenvalue is asked for: there is no count then).
+fn lip_alone(
+    problem: &Sliding,
+    which: Which,
+    cancel: Option<&Cancel>,
+) -> Result<Option<Vec<(C64, f64)>>> {
+    if which == Which::All {
+        return Ok(None);
+    }
+    let options = ModesOptions {
+        which: Which::All,
+        shapes: false,
+    };
+    let chain = super::analyse(problem, &options, cancel)?;
+    if !chain.certified {
+        return Ok(None);
+    }
+    let tau = 2.0 * std::f64::consts::PI;
+    Ok(Some(
+        chain
+            .modes
+            .iter()
+            .map(|m| (C64::new(m.growth_rate, tau * m.frequency), m.error_bound))
+            .collect(),
+    ))
 }

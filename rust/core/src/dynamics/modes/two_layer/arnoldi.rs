@@ -13,6 +13,17 @@ use super::ops::{Factor, Linear};
 use crate::cancel::Cancel;
 use crate::error::Result;
 
+/// A Ritz pair as an eigenpair of `P`: `lambda`, the `z` part of its vector, and its
+/// Arnoldi residual relative to its shift-inverted value.
+pub(crate) struct Ritz {
+    pub lambda: C64,
+    pub z: Vec<C64>,
+    pub residual: f64,
+}
+
+/// Ritz pairs whose Arnoldi residual exceeds this fraction of their value are dropped.
+const UNCONVERGED: f64 = 1e-3;
+
 /// A converged eigenpair: `lambda`, its vector `z` (of `P`, unit 2-norm) and the backward
 /// error `|P(lambda) z| / |(|lambda|^2 |M| + |lambda| |C| + |K|) |z||` ([`backward_error`]).
 pub(crate) struct Pair {
@@ -21,14 +32,14 @@ pub(crate) struct Pair {
     pub backward: f64,
 }
 
-/// The Ritz values (as `lambda`) and the `z` part of their Ritz vectors of `steps`
-/// shift-invert Arnoldi steps about `s`.
+/// The Ritz values (as `lambda`), the `z` part of their Ritz vectors and their relative
+/// Arnoldi residuals of `steps` shift-invert Arnoldi steps about `s`.
 pub(crate) fn ritz<P: Linear>(
     p: &P,
     s: C64,
     steps: usize,
     cancel: Option<&Cancel>,
-) -> Result<Vec<(C64, Vec<C64>)>> {
+) -> Result<Vec<Ritz>> {
     let dim = p.dim();
     let lu = p.factor(s, f64::MIN_POSITIVE)?;
     let steps = steps.min(2 * dim);
@@ -80,13 +91,7 @@ fn apply<P: Linear>(p: &P, lu: &P::Lu, s: C64, u: &[C64]) -> Vec<C64> {
 
 /// Eigenvalues of the leading `used x used` Hessenberg block and the `z` parts of the Ritz
 /// vectors (eigenvectors of its Schur form by back substitution).
-fn ritz_pairs(
-    h: &DMatrix<C64>,
-    basis: &[Vec<C64>],
-    used: usize,
-    s: C64,
-    dim: usize,
-) -> Vec<(C64, Vec<C64>)> {
+fn ritz_pairs(h: &DMatrix<C64>, basis: &[Vec<C64>], used: usize, s: C64, dim: usize) -> Vec<Ritz> {
     let hm = h.view((0, 0), (used, used)).into_owned();
     let Some(schur) = nalgebra::Schur::try_new(hm, f64::EPSILON, 100 * used.max(10)) else {
         return Vec::new();
@@ -115,10 +120,26 @@ fn ritz_pairs(
         let y: Vec<C64> = (0..used)
             .map(|r| (0..=j).map(|k| q[(r, k)] * sv[k]).sum())
             .collect();
+        // Arnoldi's residual of the Ritz pair, `|h_{m+1,m} y_m| / |y|`, relative to theta:
+        // an unconverged one is no start worth polishing.
+        let size = y.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+        let tail = if used < h.nrows() {
+            h[(used, used - 1)].norm()
+        } else {
+            0.0
+        };
+        let residual = tail * y[used - 1].norm() / (size * theta.norm());
+        if residual.is_nan() || residual > UNCONVERGED {
+            continue;
+        }
         let z: Vec<C64> = (0..dim)
             .map(|r| (0..used).map(|k| basis[k][r] * y[k]).sum())
             .collect();
-        out.push((s + C64::new(1.0, 0.0) / theta, z));
+        out.push(Ritz {
+            lambda: s + C64::new(1.0, 0.0) / theta,
+            z,
+            residual,
+        });
     }
     out
 }

@@ -519,6 +519,10 @@ impl Factor for ArrowLu {
         self.a.ln_det() + self.s.ln_det()
     }
 
+    fn ln_det_schur(&self) -> Option<C64> {
+        Some(self.s.ln_det())
+    }
+
     fn singular(&self) -> bool {
         let lip = self.a.d.iter().fold(f64::INFINITY, |a, v| a.min(v.norm()));
         let modal = self.s.smallest_pivot();

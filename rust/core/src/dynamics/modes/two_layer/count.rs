@@ -31,14 +31,80 @@ pub(crate) fn line_left_of(pairs: &[Polished], k: usize) -> f64 {
     }
 }
 
+/// What `det P` is divided by along the path, so that its phase turns slowly far from the
+/// spectrum: a determinant whose zeros right of the line are known.
+pub(crate) enum Reference {
+    /// The diagonal pencil `prod (m_i l^2 + c_i l + k_i)`: its roots in closed form.
+    Diagonal {
+        coefficients: Vec<[f64; 3]>,
+        roots: Vec<[C64; 2]>,
+    },
+    /// The lip on a held body (the lip block `A` of an arrow pencil: the paper's chain on
+    /// its tie), whose eigenvalues (pairs once) and inclusion radii come from the chain's
+    /// certified solver; the quotient is the modal Schur complement's determinant.
+    Lip(Vec<(C64, f64)>),
+}
+
+impl Reference {
+    /// The diagonal reference of `p`.
+    pub(crate) fn diagonal<P: Linear>(p: &P) -> Reference {
+        let (c, k) = p.diagonal();
+        Reference::Diagonal {
+            coefficients: (0..p.dim()).map(|i| [p.mass()[i], c[i], k[i]]).collect(),
+            roots: diagonal_roots(p),
+        }
+    }
+
+    /// `ln det P(l)` less the reference's.
+    fn ln_quotient<P: Linear>(&self, p: &P, l: C64) -> Result<C64> {
+        let lu = p.factor(l, 0.0)?;
+        Ok(match self {
+            Reference::Diagonal { coefficients, .. } => {
+                let diagonal: C64 = coefficients
+                    .iter()
+                    .map(|&[m, c, k]| (l * l * m + l * c + k).ln())
+                    .sum();
+                lu.ln_det() - diagonal
+            }
+            Reference::Lip(_) => lu.ln_det_schur().unwrap_or_else(|| lu.ln_det()),
+        })
+    }
+
+    /// The reference's zeros right of `alpha` (None when one lies within its inclusion
+    /// radius of the line: it cannot be placed on either side).
+    fn right_of(&self, alpha: f64) -> Option<usize> {
+        match self {
+            Reference::Diagonal { roots, .. } => {
+                Some(roots.iter().flatten().filter(|z| z.re > alpha).count())
+            }
+            Reference::Lip(values) => {
+                let mut count = 0;
+                for &(z, radius) in values {
+                    if !(radius.is_finite() && (z.re - alpha).abs() > radius) {
+                        return None;
+                    }
+                    if z.re > alpha {
+                        count += if z.im == 0.0 { 1 } else { 2 };
+                    }
+                }
+                Some(count)
+            }
+        }
+    }
+}
+
 /// The number of eigenvalues with `Re > alpha` (no larger than `bound`), or None when the
 /// phase tracking did not close (too many steps, or a zero on the path).
 pub(crate) fn right_of<P: Linear>(
     p: &P,
+    reference: &Reference,
     alpha: f64,
     bound: f64,
     cancel: Option<&Cancel>,
 ) -> Result<Option<usize>> {
+    let Some(inside) = reference.right_of(alpha) else {
+        return Ok(None);
+    };
     let w = 1.01 * p.frequency_bound().sqrt() + 1.0;
     let r = bound.max(alpha) + 0.5 * w + 1.0;
     let corners = [
@@ -47,12 +113,11 @@ pub(crate) fn right_of<P: Linear>(
         C64::new(alpha, w),
         C64::new(alpha, 0.0),
     ];
-    let reference = Reference::of(p);
     let mut total = 0.0;
     let mut evaluations = 0;
     for e in 0..3 {
         let segment = (corners[e], corners[e + 1]);
-        match track(p, &reference, segment, &mut evaluations, cancel)? {
+        match track(p, reference, segment, &mut evaluations, cancel)? {
             Some(d) => total += d,
             None => return Ok(None),
         }
@@ -62,43 +127,8 @@ pub(crate) fn right_of<P: Linear>(
     if (count - rounded).abs() > 0.05 {
         return Ok(None);
     }
-    let inside = reference
-        .roots
-        .iter()
-        .flatten()
-        .filter(|z| z.re > alpha)
-        .count() as f64;
-    let total = rounded + inside;
+    let total = rounded + inside as f64;
     Ok((total >= 0.0).then_some(total as usize))
-}
-
-/// The diagonal pencil whose determinant divides `det P` along the path: far from both
-/// spectra the quotient's phase hardly turns (each eigenvalue's pull is cancelled by a
-/// diagonal root's nearby), so the tracking takes long steps there; the winding of the
-/// quotient is the count less the diagonal roots inside, which are known in closed form.
-struct Reference {
-    coefficients: Vec<[f64; 3]>,
-    roots: Vec<[C64; 2]>,
-}
-
-impl Reference {
-    fn of<P: Linear>(p: &P) -> Reference {
-        let (c, k) = p.diagonal();
-        Reference {
-            coefficients: (0..p.dim()).map(|i| [p.mass()[i], c[i], k[i]]).collect(),
-            roots: diagonal_roots(p),
-        }
-    }
-
-    /// `ln det P(l) - sum ln(m_i l^2 + c_i l + k_i)`.
-    fn ln_quotient<P: Linear>(&self, p: &P, l: C64) -> Result<C64> {
-        let diagonal: C64 = self
-            .coefficients
-            .iter()
-            .map(|&[m, c, k]| (l * l * m + l * c + k).ln())
-            .sum();
-        Ok(p.factor(l, 0.0)?.ln_det() - diagonal)
-    }
 }
 
 /// The phase change of `det P` over the reference's along the segment `a -> b`.

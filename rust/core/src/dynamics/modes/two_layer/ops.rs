@@ -71,6 +71,12 @@ pub(crate) trait Factor {
     /// `ln det P` (any branch: the imaginary part is the phase up to multiples of 2 pi).
     fn ln_det(&self) -> C64;
 
+    /// `ln det` of the modal Schur complement `S = D - B^T A^-1 B` where `P` is the lip
+    /// block `A` bordered by the body's modes ([`super::arrow`]): `det P / det A`.
+    fn ln_det_schur(&self) -> Option<C64> {
+        None
+    }
+
     /// Whether a pivot is at rounding level of its block's scale (or not a number): `P`
     /// singular to rounding.
     fn singular(&self) -> bool;
