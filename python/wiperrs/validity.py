@@ -49,25 +49,122 @@ def slip_reversal(slip: FloatArray) -> tuple[float, int]:
     return float(frac[col]), col
 
 
+def _travel_message(travel: float, node: int) -> str:
+    return (f"lip travel {1e3 * travel:.3g} mm at node {node} exceeds the "
+            f"{1e3 * reference.LIP_FLIP_TRAVEL:g} mm at which a lip flips over: "
+            "beyond the linear lip model")
+
+
+def _reversal_message(frac: float, node: int) -> str:
+    return (f"slip reverses {100 * frac:.3g} % of the time at node {node} "
+            f"(limit {100 * reference.SLIP_REVERSAL_LIMIT:g} %): stick-slip beyond "
+            "the linear lip model")
+
+
 def dynamics_warnings(x: FloatArray, slip: FloatArray | None,
                       nodes: FloatArray | np.ndarray) -> tuple[str, ...]:
     """Messages for a lip history beyond the linear lip: travel over the flip travel, slip
     reversed for longer than the limit. ``slip`` is the conveyor speed minus the lip velocity
     at each sample and node (``None``: not known, not checked)."""
-    out = []
-    if x.size:
-        travel, col = lip_travel(x)
-        if travel > reference.LIP_FLIP_TRAVEL:
-            out.append(f"lip travel {1e3 * travel:.3g} mm at node {int(nodes[col])} exceeds the "
-                       f"{1e3 * reference.LIP_FLIP_TRAVEL:g} mm at which a lip flips over: "
-                       "beyond the linear lip model")
-    if slip is not None and slip.size:
-        frac, col = slip_reversal(slip)
-        if frac > reference.SLIP_REVERSAL_LIMIT:
-            out.append(f"slip reverses {100 * frac:.3g} % of the time at node {int(nodes[col])} "
-                       f"(limit {100 * reference.SLIP_REVERSAL_LIMIT:g} %): stick-slip beyond "
-                       "the linear lip model")
-    return tuple(out)
+    env = LipEnvelope(x.shape[1] if x.ndim == 2 else 0)
+    env.update(x, slip)
+    return env.messages(nodes)
+
+
+#: Rows per block when a history is scanned: bounds the temporaries (a few MB for the 308
+#: nodes of the reference) whatever the history's length.
+_BLOCK_ROWS = 4096
+
+
+class LipEnvelope:
+    """The linear lip's bounds over a history seen in pieces (a wipe run's chunks, or one
+    long history in blocks, so no temporary the size of the history is made): per column,
+    the largest lip travel ``|x|`` and the first sample where it occurs, and how many samples
+    had the slip reversed (``slip <= 0``).
+
+    :meth:`messages` equals :func:`dynamics_warnings` of the whole history, node included
+    (the first sample in row order where the largest travel occurs, as ``argmax`` finds it).
+    :meth:`state` and :meth:`from_state` keep it exactly in a wipe store's checkpoint.
+    """
+
+    def __init__(self, columns: int) -> None:
+        self.travel = np.full(columns, -1.0)
+        self.first = np.zeros(columns, dtype=np.int64)
+        self.reversed = np.zeros(columns, dtype=np.int64)
+        self.rows = 0  # samples of travel seen
+        self.slip_rows = 0  # samples of slip seen
+
+    def update(self, x: FloatArray, slip: FloatArray | None = None) -> None:
+        """Add samples ``(rows, columns)`` of lip travel and (optionally) slip, reversed
+        where ``slip <= 0`` (a conveyor running forwards)."""
+        for a in range(0, x.shape[0], _BLOCK_ROWS):
+            self._travel(np.abs(x[a:a + _BLOCK_ROWS]), self.rows + a)
+        self.rows += x.shape[0]
+        if slip is not None:
+            for a in range(0, slip.shape[0], _BLOCK_ROWS):
+                self.reversed += np.count_nonzero(slip[a:a + _BLOCK_ROWS] <= 0.0, axis=0)
+            self.slip_rows += slip.shape[0]
+
+    def update_run(self, x: FloatArray, v: FloatArray, omega: FloatArray, radius: FloatArray,
+                   body_x: FloatArray | None = None) -> None:
+        """Add a run's samples: the travel is ``x`` (less ``body_x`` with a body) and the slip
+        ``omega r - v``, formed block by block. The slip is reversed when it runs against
+        the conveyor: ``slip <= 0`` while ``omega >= 0``, ``slip >= 0`` while ``omega < 0``
+        (a wipe's return stroke is not stick-slip)."""
+        for a in range(0, x.shape[0], _BLOCK_ROWS):
+            b = a + _BLOCK_ROWS
+            travel = x[a:b] if body_x is None else x[a:b] - body_x[a:b]
+            self.update(travel)
+            slip = omega[a:b, None] * radius[None, :] - v[a:b]
+            backward = omega[a:b] < 0.0
+            against = slip <= 0.0
+            if backward.any():
+                against[backward] = slip[backward] >= 0.0
+            self.reversed += np.count_nonzero(against, axis=0)
+            self.slip_rows += slip.shape[0]
+
+    def _travel(self, block: FloatArray, row0: int) -> None:
+        if block.size == 0:
+            return
+        row = np.argmax(block, axis=0)
+        peak = block[row, np.arange(block.shape[1])]
+        better = peak > self.travel
+        self.travel[better] = peak[better]
+        self.first[better] = row0 + row[better]
+
+    def messages(self, nodes: FloatArray | np.ndarray) -> tuple[str, ...]:
+        """The messages (see :func:`dynamics_warnings`); ``nodes`` are the columns' node
+        indices."""
+        out = []
+        if self.rows and self.travel.size:
+            top = float(self.travel.max())
+            cols = np.flatnonzero(self.travel == top)
+            col = int(cols[np.argmin(self.first[cols])]) if cols.size else 0
+            if top > reference.LIP_FLIP_TRAVEL:
+                out.append(_travel_message(top, int(nodes[col])))
+        if self.slip_rows and self.reversed.size:
+            frac = self.reversed / self.slip_rows
+            col = int(np.argmax(frac))
+            if frac[col] > reference.SLIP_REVERSAL_LIMIT:
+                out.append(_reversal_message(float(frac[col]), int(nodes[col])))
+        return tuple(out)
+
+    def state(self) -> dict[str, np.ndarray]:
+        """The exact state, as named arrays (a checkpoint's ``validity.*``)."""
+        return {"validity.travel": self.travel.copy(), "validity.first": self.first.copy(),
+                "validity.reversed": self.reversed.copy(),
+                "validity.rows": np.array([self.rows, self.slip_rows], dtype=np.int64)}
+
+    @classmethod
+    def from_state(cls, state: dict[str, np.ndarray], columns: int) -> LipEnvelope:
+        """The envelope :meth:`state` saved (a fresh one where it holds none)."""
+        env = cls(columns)
+        if "validity.rows" in state:
+            env.travel = np.array(state["validity.travel"], dtype=np.float64)
+            env.first = np.array(state["validity.first"], dtype=np.int64)
+            env.reversed = np.array(state["validity.reversed"], dtype=np.int64)
+            env.rows, env.slip_rows = (int(n) for n in state["validity.rows"])
+        return env
 
 
 def contact_warnings(compression: FloatArray, deflection: FloatArray, in_contact: np.ndarray,

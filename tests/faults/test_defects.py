@@ -408,7 +408,7 @@ def test_a_run_too_large_for_memory_is_one_line_and_status_2(
     # Before: the core aborted allocating 4.9 TB.
     assert main(["simulate", "--set", "run.t_end=1e6"]) == 2
     err = _one_line_error(capsys)
-    assert "bytes, more than this machine's" in err and "record fewer nodes" in err
+    assert "bytes of memory this process may take" in err and "record fewer nodes" in err
 
 
 # ---------------------------------------------------------------------------- 4. sweep
@@ -565,7 +565,7 @@ def test_simulate_refuses_an_output_too_large_and_absurd_step_counts(
         simulate(FORCE, CHAIN, 1.0, 1.0, lip=lip, friction=law, dt=1e-12, sample_rate=1.0,
                  record=[0])
     # A callable omega is sampled every dt/2: on a 10 MB machine 2e6 samples do not fit.
-    monkeypatch.setattr(wiperrs._common.checks, "physical_memory", lambda: 10_000_000)
+    monkeypatch.setattr(wiperrs._common.checks, "memory_limit", lambda: 10_000_000)
     with pytest.raises(InputError, match=r"omega\(t\) sampled at 2000001 times"):
         simulate(FORCE, CHAIN, lambda t: 1.0, 1.0, lip=lip, friction=law, dt=1e-6,
                  sample_rate=1.0, record=[0], method="dopri5")

@@ -23,6 +23,12 @@ import pytest
 from wiperrs import Surface, WipePattern, WipeRun, simulate_wipe
 from wiperrs.errors import InputError, StoreError
 
+# The paper's chain through the reversals leaves the linear lip (its heel travels 1.25 mm,
+# past the 1 mm flip travel, and the slip runs against the conveyor for ~2 % of the time as
+# the lip flips): simulate_wipe rightly warns of it. Here only that run-level warning is
+# expected; tests/wipe/test_validity.py checks it, and any other warning still fails.
+pytestmark = pytest.mark.filterwarnings("ignore:simulate_wipe:wiperrs.errors.ValidityWarning")
+
 PATTERN = WipePattern(math.radians(90.0), 60.0)
 SURFACE = Surface.reference()
 DURATION = 1.6
@@ -114,8 +120,9 @@ def test_random_corruption_is_always_detected_never_garbage(tmp_path: Path,
 
     clean = reference.store.read_bytes()
     ref = _read_everything(reference.store)
-    with open(reference.store, "rb") as f:
-        slots = (jr.HEAD_SIZE, jr.read_head(reference.store, f.fileno()).meta_offset)
+    from wiperrs.wipe.store import read_info
+
+    close_record = int(read_info(reference.store).checkpoint["data_end"])
     rng = np.random.default_rng(7)
     bad = tmp_path / "bad.wipe"
     detected = harmless = 0
@@ -137,15 +144,15 @@ def test_random_corruption_is_always_detected_never_garbage(tmp_path: Path,
             assert str(bad) in str(exc)
             detected += 1
             continue
-        # Not detected: then nothing read differs, and every changed byte lies in a
-        # checkpoint slot (the final close writes the same checkpoint to both; a bad copy
-        # of the newer one reads as a kill during that write and the older copy is used).
+        # Not detected: then nothing read differs, and every changed byte lies in the close
+        # record after the last chunk (damaged, it reads as a kill during the close, and
+        # both slots hold the same checkpoint). A bad slot of a closed store is reported.
         for name in ref:
             assert np.array_equal(got[name], ref[name], equal_nan=True), (trial, name)
-        assert all(slots[0] <= at < slots[1] for at in changed), (trial, changed)
+        assert all(at >= close_record for at in changed), (trial, changed)
         harmless += 1
     assert detected + harmless == trials
-    print(f"corruption: {detected} of {trials} detected, {harmless} harmless (slot copy)")
+    print(f"corruption: {detected} of {trials} detected, {harmless} harmless (close record)")
 
 
 @pytest.mark.parametrize("cut", [0.999, 0.7, 0.3, 0.01])

@@ -15,6 +15,12 @@ from wiperrs import Surface, WipePattern, WipeProgress, WipeRun, simulate_wipe
 from wiperrs.errors import InputError, StoreError
 from wiperrs.wipe.store import StoredArray
 
+# The paper's chain through the reversals leaves the linear lip (its heel travels 1.25 mm,
+# past the 1 mm flip travel, and the slip runs against the conveyor for ~2 % of the time as
+# the lip flips): simulate_wipe rightly warns of it. Here only that run-level warning is
+# expected; tests/wipe/test_validity.py checks it, and any other warning still fails.
+pytestmark = pytest.mark.filterwarnings("ignore:simulate_wipe:wiperrs.errors.ValidityWarning")
+
 PATTERN = WipePattern(math.radians(90.0), 60.0)
 SURFACE = Surface.reference()
 DURATION = 1.8

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
+from .memory import memory_limit
 from .types import FloatArray
 
 #: Relative tolerance on "a whole number of steps" (``1/(dt sample_rate)``).
@@ -289,24 +290,19 @@ def sample_count(name: str, duration: float, sample_rate: float) -> int:
     return samples
 
 
-def physical_memory() -> int:
-    """Bytes of physical memory of this machine (the bound on one user-sized buffer, as the
-    core's ``alloc::limit``); a very large number where it cannot be told."""
-    try:
-        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
-    except (AttributeError, OSError, ValueError):
-        return 2**63
-
-
 def allocation(what: str, count: float, item_bytes: int, hint: str) -> None:
-    """Refuse a buffer of ``count`` items of ``item_bytes`` each that would not fit in this
-    machine's memory, naming its size and how to make it smaller, before anything allocates
-    it (a failed allocation aborts the process or raises a bare ``MemoryError``)."""
+    """Refuse a buffer of ``count`` items of ``item_bytes`` each that would not fit in the
+    memory this process may take (:func:`wiperrs._common.memory.memory_limit`: the machine's
+    RAM, its cgroup's limit, ``RLIMIT_AS``/``RLIMIT_DATA``), naming its size and how to make
+    it smaller, before anything allocates it (a failed allocation aborts the process or
+    raises a bare ``MemoryError``)."""
     need = math.ceil(count) * item_bytes  # an int: counts beyond the float range compare too
-    limit = physical_memory()
+    limit = memory_limit()
     if need > limit:
-        raise InputError(f"{what} would need {_magnitude(need)} bytes, more than this "
-                         f"machine's {limit:.3g} bytes of memory: {hint}")
+        raise InputError(f"{what} would need {_magnitude(need)} bytes, more than the "
+                         f"{limit:.3g} bytes of memory this process may take (the least of "
+                         f"the machine's RAM, its cgroup's limit and what ulimit -v leaves): "
+                         f"{hint}")
 
 
 def _magnitude(n: int) -> str:

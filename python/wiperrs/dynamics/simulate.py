@@ -472,12 +472,15 @@ def _check_forces(f: NDArray[np.float64]) -> None:
 
 
 def check_run_size(t_end: float, dt: float, sample_rate: float, recorded: int,
-                   energy: bool = False) -> int:
+                   energy: bool = False, body: bool = False) -> int:
     """Refuse, before anything is allocated, a run whose output would not fit in memory
-    (samples × recorded nodes × 16 bytes for x and v, plus the times and the energy) or whose
+    (samples × recorded nodes × 16 bytes for x and v, 32 with the body's too, plus the times
+    and the energy; against :func:`wiperrs._common.memory.memory_limit`) or whose
     step count is beyond :data:`MAX_STEPS`; returns the number of steps of ``dt``."""
     samples = sample_count("t_end", t_end, sample_rate)
-    per_sample = 8 * (2 * recorded + 1 + (3 if energy else 0))
+    # t, x, v (and the body's x, v with a body) and the energy; the validity check after
+    # the run works block by block, so the output is all that must fit.
+    per_sample = 8 * ((4 if body else 2) * recorded + 1 + (3 if energy else 0))
     allocation(f"the output of {samples + 1} samples x {recorded} recorded nodes", samples + 1,
                per_sample, _SHRINK)
     steps = samples * steps_per_sample(dt, sample_rate)
@@ -691,7 +694,8 @@ def simulate(
     rec = node_indices("record", record, n)
     body = check_body(body)
     support, bx0, bv0 = _body_inputs(body, support, body_x0, body_v0, n, ds)
-    n_steps = check_run_size(t_end, dt, sample_rate, n if rec is None else len(rec), energy)
+    n_steps = check_run_size(t_end, dt, sample_rate, n if rec is None else len(rec), energy,
+                             body is not None)
     omega_kind, omega_values, omega_times, omega_spacing = _omega(omega, n_steps, dt)
     x0a = np.zeros(n) if x0 is None else array1("x0", x0, n)
     v0a = np.zeros(n) if v0 is None else array1("v0", v0, n)
@@ -730,8 +734,10 @@ def simulate(
     balance = None if en is None else EnergyBalance(*en)
     nodes = np.arange(n, dtype=np.intp) if rec is None else np.array(rec, dtype=np.intp)
     speed = _omega_at(t, omega_kind, omega_values, omega_times, omega_spacing)
-    travel = x if out.body_x is None else x - out.body_x
-    found = validity.dynamics_warnings(travel, speed[:, None] * r[nodes][None, :] - v, nodes)
+    # Block by block: no temporary the size of the output (it was checked to fit alone).
+    envelope = validity.LipEnvelope(nodes.size)
+    envelope.update_run(x, v, speed, r[nodes], out.body_x)
+    found = envelope.messages(nodes)
     validity.warn(found, "simulate")
     return Simulation(
         t=t, x=x, v=v, nodes=nodes, energy=balance, steps=steps, rejected_steps=rejected,

@@ -55,6 +55,11 @@ class ArcContact:
         The screen heights each solve saw (m), same shape.
     iterations
         Active-set iterations per angle.
+    warnings
+        Where a contact leaves its models (:func:`wiperrs.validity.contact_warnings`), each
+        starting ``theta[k] = ... deg:`` with the angle's index; empty when all are inside
+        (:func:`wiperrs.solve_contact_many` issues them as a
+        :class:`~wiperrs.ValidityWarning`).
     """
 
     theta: FloatArray
@@ -70,6 +75,7 @@ class ArcContact:
     attachment: float
     spindle: tuple[float, float]
     offset: float
+    warnings: tuple[str, ...] = ()
 
     def __len__(self) -> int:
         return int(self.theta.shape[0])
@@ -200,5 +206,15 @@ def contact_through_arc(
         theta=theta, s=blade.s, force=batch.force, pressure=batch.pressure,
         in_contact=batch.in_contact, heights=heights, iterations=batch.iterations, blade=blade,
         surface=surface, load=batch.load, attachment=batch.attachment, spindle=point,
-        offset=off,
+        offset=off, warnings=_at_angles(batch.warnings, theta),
     )
+
+
+def _at_angles(notes: tuple[str, ...], theta: FloatArray) -> tuple[str, ...]:
+    """The batch's ``screens[k]: ...`` messages, naming wipe angle ``k`` instead."""
+    out = []
+    for note in notes:
+        head, _, rest = note.partition(": ")
+        k = int(head[len("screens["):-1])
+        out.append(f"theta[{k}] = {np.degrees(theta[k]):.4g} deg: {rest}")
+    return tuple(out)

@@ -16,11 +16,18 @@ is ever rewritten in place except two checkpoint slots, and those alternate:
     checkpoints: a record, then zeros. Each checkpoint goes to the older slot with the next
     sequence number; a reader takes the valid slot with the higher one. A kill during a slot
     write spoils only that slot: the other still holds the previous checkpoint. A clean close
-    writes both (same state), so a bad slot in a cleanly closed store is damage, reported.
+    writes both (same state: ``closed`` "first", then "both") and then a close record
+    naming the last sequence number, so a bad slot in a cleanly closed store is damage,
+    reported, whichever slot it is (the close record was written after both). Without the
+    close record one bad slot is a kill's (during the close, or during the first checkpoint
+    after a resume, which cuts the record away): the other slot is read.
 ``meta`` record
     what defines the run (written once).
 chunk records, appended
     the samples of one chunk (and the strokes it finished).
+``close`` record (a cleanly closed store only)
+    after the last chunk, at the checkpoint's ``data_end``: the sequence number of the last
+    checkpoint. Not part of the data: a resume truncates it away with any partial chunk.
 
 A record is a 56-byte header (magic, kind, payload length, sample rows and stroke rows it
 holds, CRC32 of its directory, CRC32 of the header), a JSON directory and the array blobs the
@@ -58,7 +65,7 @@ HEAD_SIZE = 4096
 _HEAD = struct.Struct("<16sIQQQI")  # magic, version, slot size, meta offset, meta length, crc
 _REC = struct.Struct("<4sIQQQQQII")  # magic, kind, length, row0, rows, stroke0, strokes, dcrc, hcrc
 REC_MAGIC = b"WREC"
-META, CHUNK, CHECKPOINT = 1, 2, 3
+META, CHUNK, CHECKPOINT, CLOSE = 1, 2, 3, 4
 HEADER_SIZE = _REC.size
 
 
@@ -194,6 +201,14 @@ class Directory:
             raise damaged(self.path, f"array {name!r} of the record at byte "
                                      f"{self.header.offset} does not decode: {exc}") from None
 
+    def verify(self, fd: int) -> None:
+        """Check every blob's CRC32 (without decoding it): StoreError naming the first bad."""
+        for name, entry in self.arrays.items():
+            blob = os.pread(fd, int(entry["nbytes"]), self.blob_start + int(entry["offset"]))
+            if len(blob) != entry["nbytes"] or _crc(blob) != entry["crc"]:
+                raise damaged(self.path, f"array {name!r} of the record at byte "
+                                         f"{self.header.offset} fails its CRC32 check")
+
     def read_all(self, fd: int, raw: bytes | None = None) -> dict[str, np.ndarray[Any, Any]]:
         """Every blob of the record, checked."""
         return {name: self.read(fd, name, raw) for name in self.arrays}
@@ -315,6 +330,24 @@ def read_slot(path: Path, fd: int, head: Head, which: int) -> tuple[dict[str, An
     if any(raw[len(rec):]):
         return None
     return directory.meta, directory, rec
+
+
+def encode_close(seq: int) -> bytes:
+    """The close record naming checkpoint ``seq``, the last of a clean close."""
+    return encode_record(CLOSE, {"seq": int(seq)}, {})
+
+
+def read_close(path: Path, fd: int, offset: int) -> int | None:
+    """The checkpoint sequence number the close record at ``offset`` names (None: no valid
+    close record there)."""
+    header = parse_header(os.pread(fd, HEADER_SIZE, offset), offset)
+    if header is None or header.kind != CLOSE:
+        return None
+    try:
+        directory, _ = read_record(path, fd, offset, os.fstat(fd).st_size)
+        return int(directory.meta["seq"])
+    except (StoreError, KeyError, TypeError, ValueError):
+        return None
 
 
 def check_space(path: Path, exc: OSError, needed: int, what: str) -> StoreError:

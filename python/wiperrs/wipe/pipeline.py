@@ -14,7 +14,10 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from .._common.memory import memory_available
+from .._common.types import FloatArray
 from ..errors import InputError
+from ..validity import LipEnvelope
 from .store import COLUMN_BLOCK, State, StoreWriter, sample_names
 
 if TYPE_CHECKING:
@@ -105,40 +108,35 @@ class MemorySink:
         return np.zeros((0, cols)) if name in ("mean", "rms", "p2p") else np.zeros(0, np.int64)
 
 
-def available_memory() -> int | None:
-    """Bytes of memory available for new allocations (Linux ``MemAvailable``), or None."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError):
-        return None
-    return None
-
-
 def check_memory(rows: int, cols: int, *, keep_samples: bool, velocity: bool,
                  itemsize: int, body: bool = False) -> None:
-    """Refuse, before running, a run without a store whose samples cannot fit in memory."""
+    """Refuse, before running, a run without a store whose samples cannot fit in memory
+    (80 % of what :func:`wiperrs._common.memory.memory_available` finds: MemAvailable, the
+    cgroup's free memory, what ``ulimit -v`` leaves)."""
     arrays = len(sample_names(keep_samples, velocity, body))
     per_row = 3 * 8 + cols * itemsize * arrays
     need = rows * per_row
-    free = available_memory()
+    free = memory_available()
     if free is not None and need > 0.8 * free:
         raise InputError(
             f"this run keeps {rows} samples x {cols} nodes in memory, {need / 1e9:.3g} GB, "
-            f"more than the {0.8 * free / 1e9:.3g} GB available (80 % of MemAvailable): "
+            f"more than the {0.8 * free / 1e9:.3g} GB available to this process (80 % of "
+            "the least of MemAvailable, its cgroup's free memory and what ulimit -v leaves): "
             "stream it to a store (store='run.wipe'), or record fewer nodes, keep no samples "
             "(keep_samples=False), use a lower sample_rate or a shorter duration"
         )
 
 
 class Pipeline:
-    """The writer thread: reductions and sink, chunk after chunk, in order."""
+    """The writer thread: reductions, the lip's validity envelope and sink, chunk after
+    chunk, in order. ``radius`` is that of the recorded nodes (it forms the slip)."""
 
-    def __init__(self, reducer: WipeReducer, sink: Sink) -> None:
+    def __init__(self, reducer: WipeReducer, sink: Sink, envelope: LipEnvelope,
+                 radius: FloatArray) -> None:
         self.reducer = reducer
         self.sink = sink
+        self.envelope = envelope
+        self.radius = radius
         self.pending = 0
         self._in: queue.Queue[tuple[WipeChunk, int] | None] = queue.Queue(maxsize=1)
         self._out: queue.Queue[BaseException | None] = queue.Queue()
@@ -155,7 +153,10 @@ class Pipeline:
             chunk, left = item
             try:
                 strokes = self.reducer.update(chunk)
-                self.sink.append(chunk, strokes, self.reducer.state(), left)
+                self.envelope.update_run(chunk.x, chunk.v, chunk.omega, self.radius,
+                                         chunk.body_x)
+                state = {**self.reducer.state(), **self.envelope.state()}
+                self.sink.append(chunk, strokes, state, left)
             except BaseException as exc:  # handed to the caller's thread
                 self._failed = True
                 self._out.put(exc)

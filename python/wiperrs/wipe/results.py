@@ -17,8 +17,9 @@ from numpy.typing import NDArray
 from .._common.checks import finite, integer_at_least, positive
 from .._common.types import FloatArray
 from ..errors import InputError
+from ..validity import LipEnvelope
 from .pattern import WipePattern
-from .store import StoredArray, read_store, store_path
+from .store import StoredArray, StoreInfo, read_store, store_path
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -210,6 +211,14 @@ class WipeRun:
         RK4 step (s), output samples per second, steps per sample.
     config
         Everything that defines the run (JSON-able; stored with it, compared on resume).
+    warnings
+        Where the run leaves its models (:mod:`wiperrs.validity`): the contact table's over
+        the arc (each naming its angle) and the lip's over every sample of the whole run so
+        far (travel beyond the flip travel, slip reversed too often; the node named), a
+        resumed run's included; empty when it stays inside. :func:`wiperrs.simulate_wipe`
+        issues them as one :class:`~wiperrs.ValidityWarning`; a store keeps them (the
+        envelope in its checkpoint, the contact's in its meta), so :meth:`open` has them
+        without reading a sample.
     """
 
     t: Samples
@@ -234,6 +243,7 @@ class WipeRun:
     steps_per_sample: int = 1
     body_x: Samples | None = None
     body_v: Samples | None = None
+    warnings: tuple[str, ...] = ()
 
     @classmethod
     def open(cls, store: str | os.PathLike[str]) -> WipeRun:
@@ -282,6 +292,7 @@ class WipeRun:
             steps_per_sample=int(info.meta["steps_per_sample"]),
             body_x=StoredArray(info, "body_x") if "body_x" in layout else None,
             body_v=StoredArray(info, "body_v") if "body_v" in layout else None,
+            warnings=stored_warnings(info, s.size),
         )
 
     @property
@@ -307,6 +318,8 @@ class WipeRun:
         if self.spectrum is not None:
             parts.append(f"spectrum peak {self.spectrum.peak_frequency:.4g} Hz "
                          f"({self.spectrum.segments} segments)")
+        if self.warnings:
+            parts.append(f"{len(self.warnings)} validity warning(s): see .warnings")
         return "WipeRun(" + ", ".join(parts) + ")"
 
     def to_xarray(self) -> Any:
@@ -417,6 +430,14 @@ class WipeRun:
         which = "blade average" if node is None else f"s = {self.s[node]:.3f} m"
         ax.set_title(f"lip vibration over the wipe ({which})")
         return ax
+
+
+def stored_warnings(info: StoreInfo, columns: int) -> tuple[str, ...]:
+    """A stored run's validity warnings: the contact's (its meta) and the lip envelope's
+    (its checkpoint; none in a store written before wiperrs kept it)."""
+    record = np.asarray(info.arrays["record"], dtype=np.intp)
+    envelope = LipEnvelope.from_state(info.state, columns)
+    return (*info.meta.get("contact_warnings", ()), *envelope.messages(record))
 
 
 def pattern_from(desc: dict[str, Any]) -> WipePattern:

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import _core
+from .. import _core, validity
 from .._common.checks import (
     finite,
     integer_at_least,
@@ -50,8 +50,10 @@ from ..dynamics.body import Body, support_extent
 from ..dynamics.friction import Stribeck, check_law
 from ..dynamics.lip import Lip
 from ..errors import InputError
+from ..validity import LipEnvelope
 from .arc import DEFAULT_ARC_ANGLES, contact_through_arc
 from .journal import CODECS
+from .lock import check_still_ours
 from .pattern import WipePattern
 from .pipeline import MemorySink, Pipeline, Sink, StoreSink, check_memory
 from .results import (
@@ -328,11 +330,17 @@ def simulate_wipe(
         if start.writer is not None:
             start.writer.close()
         raise
-    complete = _run_chunks(plan, start, stepper, reducer, sink)
+    envelope = LipEnvelope.from_state(start.reduce, plan.columns)
+    complete = _run_chunks(plan, start, stepper, reducer, sink, envelope)
     if plan.path is not None:
-        return WipeRun.open(plan.path)
-    assert isinstance(sink, MemorySink)
-    return _in_memory(plan, start, sink, reducer, complete)
+        assert start.writer is not None
+        check_still_ours(plan.path, start.writer.ident)  # never another run's samples
+        run = WipeRun.open(plan.path)
+    else:
+        assert isinstance(sink, MemorySink)
+        run = _in_memory(plan, start, sink, reducer, complete, envelope)
+    validity.warn(run.warnings, "simulate_wipe")
+    return run
 
 
 @dataclass(frozen=True)
@@ -462,6 +470,7 @@ class _Start:
     forces: FloatArray
     q: FloatArray | None = None  # the body's exact modal state (None: at rest, or no body)
     p: FloatArray | None = None
+    contact_warnings: tuple[str, ...] = ()  # the contact table's, over the arc
 
 
 def _resume(plan: _Plan) -> _Start:
@@ -471,7 +480,7 @@ def _resume(plan: _Plan) -> _Start:
                                     total=plan.total, codec=plan.codec)
     return _Start(writer, max(ck.samples - 1, 0), ck.step, ck.x, ck.v,
                   ck.reduce if ck.samples else {}, ck.contact_theta, ck.contact_force,
-                  ck.q, ck.p)
+                  ck.q, ck.p, tuple(writer.meta.get("contact_warnings", ())))
 
 
 def _fresh(plan: _Plan) -> _Start:
@@ -480,7 +489,7 @@ def _fresh(plan: _Plan) -> _Start:
     arc = contact_through_arc(inp.blade, plan.surface, plan.pattern, inp.load, inp.attachment,
                               spindle=plan.spindle, offset=plan.offset, n_angles=plan.n_angles)
     return _Start(None, 0, 0, None, None, {}, np.ascontiguousarray(arc.theta),
-                  np.ascontiguousarray(arc.force))
+                  np.ascontiguousarray(arc.force), contact_warnings=arc.warnings)
 
 
 def _create(plan: _Plan, start: _Start, modes: int) -> _Start:
@@ -499,7 +508,8 @@ def _create(plan: _Plan, start: _Start, modes: int) -> _Start:
         largest_state=_largest_state(plan, modes), columns=plan.columns,
         steps_per_sample=_stride(plan), store_dtype=plan.store_dtype, codec=plan.codec,
         keep_samples=plan.keep_samples, velocity=plan.velocity, strokes=plan.stroke_stats,
-        body=body)
+        body=body, notes={"contact_warnings": list(start.contact_warnings)},
+        replace=plan.overwrite)
     return replace(start, writer=writer)
 
 
@@ -521,6 +531,7 @@ def _largest_state(plan: _Plan, modes: int) -> State:
         out["welch.counters"] = np.zeros(2)
         out["welch.buffer"] = np.zeros(max(nper - 1, 0) * cols)
         out["welch.psd_sum"] = np.zeros(cols * (nper // 2 + 1))
+    out.update(LipEnvelope(cols).state())
     return out
 
 
@@ -551,8 +562,9 @@ def _stepper(plan: _Plan, start: _Start) -> _core.WipeStepper:
 
 def _reducer(plan: _Plan, start: _Start) -> _core.WipeReducer:
     """The streamed reductions, restored from the checkpoint when resuming."""
+    # The checkpoint's validity.* arrays are the envelope's (run in Python), not the core's.
     state = {k: np.ascontiguousarray(v, dtype=np.float64).ravel()
-             for k, v in start.reduce.items()} or None
+             for k, v in start.reduce.items() if not k.startswith("validity.")} or None
     return _core.WipeReducer(columns=plan.columns, period=plan.pattern.period,
                              outer_reversal=plan.pattern.outer_reversal_phase,
                              strokes=plan.stroke_stats, nperseg=plan.nperseg,
@@ -604,13 +616,14 @@ class _Progress:
 
 
 def _run_chunks(plan: _Plan, start: _Start, stepper: _core.WipeStepper,
-                reducer: _core.WipeReducer, sink: Sink) -> bool:
+                reducer: _core.WipeReducer, sink: Sink, envelope: LipEnvelope) -> bool:
     """Integrate chunk ``j + 1`` while chunk ``j`` is reduced and saved; the progress of
     chunk ``j`` is reported before chunk ``j + 1`` is handed on, so a callback that raises
     keeps exactly the chunks it was told about. Returns whether the run completed."""
     done = start.done
     report = _Progress(plan, done)
-    pipe = Pipeline(reducer, sink)
+    radius = np.asarray(plan.inp.blade.radius, dtype=np.float64)[plan.record_idx]
+    pipe = Pipeline(reducer, sink, envelope, radius)
     complete = False
     try:
         waiting: tuple[int, int] | None = None  # (samples done, rows) of the chunk in the pipe
@@ -647,7 +660,7 @@ def _run_chunks(plan: _Plan, start: _Start, stepper: _core.WipeStepper,
 
 
 def _in_memory(plan: _Plan, start: _Start, sink: MemorySink, reducer: _core.WipeReducer,
-               complete: bool) -> WipeRun:
+               complete: bool, envelope: LipEnvelope) -> WipeRun:
     def frozen(a: NDArray[Any]) -> NDArray[Any]:
         a = a[:sink.rows]
         a.setflags(write=False)
@@ -672,4 +685,5 @@ def _in_memory(plan: _Plan, start: _Start, sink: MemorySink, reducer: _core.Wipe
         duration=plan.duration, t_done=plan.total / plan.fs, complete=complete, store=None,
         dt=plan.inp.dt, sample_rate=plan.fs, config=json.loads(json.dumps(plan.config)),
         steps_per_sample=_stride(plan),
+        warnings=(*start.contact_warnings, *envelope.messages(plan.record_idx)),
     )

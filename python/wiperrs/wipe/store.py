@@ -4,13 +4,13 @@ and why it is not HDF5), appended chunk by chunk with a checkpoint after each.
 What it holds::
 
     meta        config (JSON: everything that defines the run), record, s, the contact table
-                over the arc, steps per sample, storage settings
+                over the arc and its validity warnings, steps per sample, storage settings
     chunks      per chunk: t, theta, omega (rows,) float64; x [, v] (rows, recorded) in
                 column blocks of 32 (float64 or float32, compressed), and with a body
                 body_x [, body_v] likewise; the strokes it finished (samples, mean, rms, p2p)
     checkpoint  samples, strokes, step, complete, duration, the exact state x, v (with a
-                body also its modal q, p) and the reductions' accumulators at the last
-                chunk boundary
+                body also its modal q, p), the reductions' accumulators and the lip's
+                validity envelope (``validity.*``) at the last chunk boundary
 
 A chain run's store is as it was before bodies (no body key in its config, no q, p): stores
 written before stay readable and resumable. A body run's config holds the body and its
@@ -23,7 +23,6 @@ resume cuts anything written after them (a chunk a kill cut short) before going 
 
 from __future__ import annotations
 
-import fcntl
 import json
 import os
 import threading
@@ -38,6 +37,7 @@ from numpy.typing import NDArray
 
 from ..errors import InputError, StoreError
 from . import journal as jr
+from .lock import check_still_ours, identity, lock_existing, lock_new
 
 FORMAT = "wiperrs.wipe"
 VERSION = 2
@@ -116,10 +116,23 @@ def _pick_slot(path: Path, fd: int, head: jr.Head) -> tuple[dict[str, Any], Stat
     if not good:
         raise jr.damaged(path, "neither checkpoint slot is valid")
     meta, directory, raw = max(good, key=lambda s: int(s[0]["seq"]))
-    if len(good) == 1 and meta.get("closed") == "both":
+    if len(good) == 1 and _closed_cleanly(path, fd, meta):
         # A clean close writes both slots: one of them bad is damage, not a kill.
-        raise jr.damaged(path, "a checkpoint slot fails its CRC32 check")
+        bad = "A" if slots[0] is None else "B"
+        raise jr.damaged(path, f"checkpoint slot {bad} of a cleanly closed store fails its "
+                               "CRC32 check")
     return meta, directory.read_all(fd, raw)
+
+
+def _closed_cleanly(path: Path, fd: int, survivor: dict[str, Any]) -> bool:
+    """Whether the store was closed cleanly, told from its one valid slot: the close record
+    (written after both slots) names the last checkpoint, the survivor's ("both") or the
+    one after it ("first"). Without the record the bad slot is a kill's: during the close,
+    or during the first checkpoint after a resume (which cut the record away)."""
+    last = {"both": 0, "first": 1}.get(str(survivor.get("closed")))
+    if last is None:
+        return False
+    return jr.read_close(path, fd, int(survivor["data_end"])) == int(survivor["seq"]) + last
 
 
 def _scan(path: Path, fd: int, start: int, end: int) -> ChunkIndex:
@@ -147,6 +160,14 @@ def _check_index(path: Path, index: ChunkIndex, samples: int, strokes: int) -> N
     if not (ok_rows and ok_strokes):
         raise jr.damaged(path, f"its chunks do not add up to the checkpoint's {samples} "
                                f"samples and {strokes} strokes")
+
+
+def verify_chunks(path: Path, fd: int, index: ChunkIndex) -> None:
+    """Check the CRC32 of every committed chunk's directory and blobs (samples and strokes):
+    a resume extends them into one run, so it refuses a store with a damaged one (reading
+    the whole file once) instead of leaving it to fail when read."""
+    for header in index.headers:
+        jr.read_directory(path, fd, header).verify(fd)
 
 
 def read_info(path: Path, fd: int | None = None) -> StoreInfo:
@@ -357,7 +378,8 @@ def _layout(cols: int, dtype: str, keep_samples: bool, velocity: bool,
 
 class StoreWriter:
     """Appends chunks to a store and keeps its checkpoint (one writer at a time: it holds
-    an exclusive lock on the file, which the OS drops if the process dies)."""
+    an exclusive lock on the file, which the OS drops if the process dies; see
+    :mod:`wiperrs.wipe.lock`)."""
 
     def __init__(self, path: Path, fd: int, head: jr.Head, meta: dict[str, Any],
                  checkpoint: dict[str, Any], codec: str) -> None:
@@ -370,6 +392,7 @@ class StoreWriter:
         self.state: State = {}
         self._chunk_bytes: list[int] = []
         self._slot_used: dict[int, int] = {}  # bytes of each slot a record may occupy
+        self.ident = identity(fd)  # the file this writer holds (its path must keep naming it)
 
     # ------------------------------------------------------------ creation and reopening
 
@@ -377,12 +400,17 @@ class StoreWriter:
     def create(cls, path: Path, *, config: dict[str, Any], duration: float,
                arrays: Mapping[str, NDArray[Any]], largest_state: State, columns: int,
                steps_per_sample: int, store_dtype: str, codec: str, keep_samples: bool,
-               velocity: bool, strokes: bool, body: bool = False) -> StoreWriter:
-        """A new store at ``path`` (replacing one there): written to a temporary file in the
-        same folder and renamed into place, so a kill leaves the old file or the new one."""
+               velocity: bool, strokes: bool, body: bool = False,
+               notes: Mapping[str, Any] | None = None, replace: bool = True) -> StoreWriter:
+        """A new store at ``path``: written to a temporary file in the same folder and put in
+        place (:func:`_install`: over the old file with ``replace``, holding that file's
+        lock, so a store another writer holds is refused; else only where there is none),
+        so a kill leaves the old file or the new one. ``notes`` go into the meta beside the
+        config (not compared on resume: the contact table's validity warnings)."""
         meta = {"format": FORMAT, "version": VERSION, "config": config, "columns": columns,
                 "steps_per_sample": steps_per_sample, "store_dtype": store_dtype,
-                "layout": _layout(columns, store_dtype, keep_samples, velocity, strokes, body)}
+                "layout": _layout(columns, store_dtype, keep_samples, velocity, strokes, body),
+                **(notes or {})}
         mrec = jr.encode_record(jr.META, meta, arrays)
         probe = jr.encode_record(jr.CHECKPOINT, _ck_meta(0, 0, 0, 0, 1e300, 1 << 62, 1 << 40),
                                  largest_state)
@@ -390,16 +418,17 @@ class StoreWriter:
         head = jr.Head(slot, jr.HEAD_SIZE + 2 * slot, len(mrec))
         ck = _ck_meta(0, 0, 0, 0, duration, head.data_start, 0)
         _remove_stale_temporaries(path)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        # One temporary per thread: two threads creating one store must not share it.
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
         fd = os.open(tmp, os.O_RDWR | os.O_CREAT | os.O_TRUNC, 0o644)
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            lock_new(fd, path)
             state: State = {}  # nothing to restore before the first chunk
             blob = jr.encode_slot(head, {**ck, "seq": 0, "closed": False}, state)
             blob1 = jr.encode_slot(head, {**ck, "seq": 1, "closed": False}, state)
             data = jr.encode_head(head) + blob + blob1 + mrec
             _write_all(fd, data, 0, path, "creating the store")
-            os.replace(tmp, path)
+            _install(tmp, path, replace)
         except BaseException:
             os.close(fd)
             tmp.unlink(missing_ok=True)
@@ -412,19 +441,20 @@ class StoreWriter:
     @classmethod
     def reopen(cls, path: Path, *, config: dict[str, Any], duration: float, total: int,
                codec: str) -> tuple[StoreWriter, Resumed]:
-        """Open an existing store to go on; checks it describes the same run and holds no
-        more than ``total`` samples after ``t = 0`` before changing anything."""
-        if not path.is_file():
-            raise InputError(f"store = {str(path)!r} does not exist: nothing to resume "
+        """Open an existing store to go on; checks, before changing anything, every checksum
+        in it (head, checkpoint, meta, and each chunk's directory and blobs:
+        :func:`verify_chunks`), that it describes the same run and that it holds no more
+        than ``total`` samples after ``t = 0``."""
+        missing = InputError(f"store = {str(path)!r} does not exist: nothing to resume "
                              "(pass resume=False to start it)")
-        fd = _open_fd(path, os.O_RDWR)
+        if not path.is_file():
+            raise missing
+        fd = lock_existing(path, os.O_RDWR)
+        if fd is None:
+            raise missing
         try:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise StoreError(f"store = {str(path)!r} is being written by another "
-                                 "process") from None
             info = read_info(path, fd)
+            verify_chunks(path, fd, info.index)
             diff = config_differences(info.meta["config"], config)
             if diff:
                 raise InputError(
@@ -461,6 +491,7 @@ class StoreWriter:
                step: int, state: State, chunks_left: int = 1) -> None:
         """One chunk: its record appended after the last, then the checkpoint naming it
         (``chunks_left``, this one included, sizes the space a full disk reports needed)."""
+        check_still_ours(self.path, self.ident)
         ck = self.ck
         n0, k0 = int(ck["samples"]), int(ck["strokes"])
         rec = jr.encode_record(jr.CHUNK, {}, arrays, self.codec, rows=(n0, rows),
@@ -495,10 +526,17 @@ class StoreWriter:
 
     def finish(self, complete: bool) -> None:
         """Mark the run complete (or not) and close cleanly: both slots get the final
-        checkpoint, and the file ends where it does."""
+        checkpoint, then the close record (which makes a bad slot read as damage, not as a
+        kill during the close) ends the file."""
         self._commit(complete=bool(complete), closed="first")
         self._commit(closed="both")
-        os.ftruncate(self.fd, int(self.ck["data_end"]))
+        end = int(self.ck["data_end"])
+        marker = jr.encode_close(int(self.ck["seq"]))
+        try:
+            _write_all(self.fd, marker, end, self.path, "closing")
+        except StoreError:
+            marker = b""  # a full disk: the store is whole, only unmarked (read as before)
+        os.ftruncate(self.fd, end + len(marker))
 
     def close(self) -> None:
         """Release the file (``finish`` first for a clean close)."""
@@ -507,11 +545,38 @@ class StoreWriter:
             self.fd = -1
 
 
+def _install(tmp: Path, path: Path, replace: bool) -> None:
+    """Put the new store (written at ``tmp``, locked) at ``path``. ``replace``: rename it over
+    the file there while holding that file's write lock (StoreError naming the writer that
+    holds it); else only where there is no file (a hard link, which fails if one is there:
+    two runs starting one store at once cannot both get it)."""
+    if not replace:
+        try:
+            os.link(tmp, path)
+        except FileExistsError:
+            raise InputError(f"store = {str(path)!r} already exists: pass resume=True to go on "
+                             "with it or overwrite=True to replace it") from None
+        except OSError:  # a filesystem without hard links
+            if path.exists():
+                raise InputError(f"store = {str(path)!r} already exists: pass resume=True to "
+                                 "go on with it or overwrite=True to replace it") from None
+            os.replace(tmp, path)
+            return
+        tmp.unlink()
+        return
+    old = lock_existing(path, os.O_RDONLY)
+    try:
+        os.replace(tmp, path)
+    finally:
+        if old is not None:
+            os.close(old)
+
+
 def _remove_stale_temporaries(path: Path) -> None:
     """Remove the temporary files of creations a kill interrupted (their process is gone)."""
     for tmp in path.parent.glob(f".{path.name}.*.tmp"):
         try:
-            pid = int(tmp.name[len(path.name) + 2:-4])
+            pid = int(tmp.name[len(path.name) + 2:-4].split(".")[0])
             os.kill(pid, 0)
         except ProcessLookupError:
             tmp.unlink(missing_ok=True)

@@ -5,16 +5,35 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::error::{Error, Result};
 
-/// 0: not set yet (read from the machine on first use).
-static LIMIT: AtomicU64 = AtomicU64::new(0);
+/// 0: not set (the limit is read from the machine and the process's limits).
+static EXPLICIT: AtomicU64 = AtomicU64::new(0);
+/// 0: not read yet; the least of the machine's memory and its cgroup's limit (bytes).
+static MACHINE: AtomicU64 = AtomicU64::new(0);
+/// Requests up to this size are checked against the cached machine limit only (no read of
+/// the process's current size): they are many (one per contact solve) and small.
+const SMALL: f64 = (16 << 20) as f64;
 
-/// The most bytes one user-sized buffer may take: the machine's physical memory (Linux
-/// `/proc/meminfo` MemTotal) unless set with [`set_limit`]; unlimited where it cannot be read.
+/// The most bytes one user-sized buffer may take, unless set with [`set_limit`]: the least
+/// of the machine's physical memory (Linux `/proc/meminfo` MemTotal), the memory limit of
+/// the process's cgroup (v2 `memory.max`, v1 `memory.limit_in_bytes`, along its path) and
+/// what the address-space and data limits (`RLIMIT_AS`, `RLIMIT_DATA`, as `ulimit -v` sets)
+/// leave beside what the process has mapped already; unlimited where none can be read.
 pub fn limit() -> u64 {
-    match LIMIT.load(Ordering::Relaxed) {
+    match EXPLICIT.load(Ordering::Relaxed) {
+        0 => machine().min(process_headroom()),
+        n => n,
+    }
+}
+
+/// The machine's part of [`limit`] (read once).
+fn machine() -> u64 {
+    match MACHINE.load(Ordering::Relaxed) {
         0 => {
-            let total = physical_memory().unwrap_or(u64::MAX);
-            LIMIT.store(total, Ordering::Relaxed);
+            let total = physical_memory()
+                .unwrap_or(u64::MAX)
+                .min(cgroup_limit().unwrap_or(u64::MAX))
+                .max(1);
+            MACHINE.store(total, Ordering::Relaxed);
             total
         }
         n => n,
@@ -30,15 +49,80 @@ pub fn set_limit(bytes: u64) -> Result<()> {
             allowed: "> 0 bytes",
         });
     }
-    LIMIT.store(bytes, Ordering::Relaxed);
+    EXPLICIT.store(bytes, Ordering::Relaxed);
     Ok(())
 }
 
 fn physical_memory() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    kib_field(&text, "MemTotal:")
+}
+
+/// A `Name:  123 kB` field of a /proc file, in bytes.
+fn kib_field(text: &str, name: &str) -> Option<u64> {
+    let line = text.lines().find(|l| l.starts_with(name))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     kib.checked_mul(1024)
+}
+
+/// The tightest memory limit on the cgroup path of this process and its ancestors (Linux;
+/// `None` where there is none or it cannot be read).
+fn cgroup_limit() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let mut best: Option<u64> = None;
+    for line in text.lines() {
+        let mut parts = line.splitn(3, ':');
+        let (_, controllers, path) = (parts.next()?, parts.next()?, parts.next()?);
+        let (root, file) = if controllers.is_empty() {
+            ("/sys/fs/cgroup".to_string(), "memory.max")
+        } else if controllers.split(',').any(|c| c == "memory") {
+            ("/sys/fs/cgroup/memory".to_string(), "memory.limit_in_bytes")
+        } else {
+            continue;
+        };
+        let mut dir = std::path::PathBuf::from(format!("{root}{path}"));
+        loop {
+            if let Ok(v) = std::fs::read_to_string(dir.join(file)) {
+                if let Ok(n) = v.trim().parse::<u64>() {
+                    best = Some(best.map_or(n, |b| b.min(n)));
+                }
+            }
+            if dir.as_os_str().len() <= root.len() || !dir.pop() {
+                break;
+            }
+        }
+    }
+    best
+}
+
+/// What `RLIMIT_AS` and `RLIMIT_DATA` leave beside the process's current address space and
+/// data (`VmSize`, `VmData`); `u64::MAX` when neither is set.
+#[cfg(target_os = "linux")]
+fn process_headroom() -> u64 {
+    let soft = |which| {
+        let mut r = libc::rlimit {
+            rlim_cur: 0,
+            rlim_max: 0,
+        };
+        // SAFETY: `r` is a valid rlimit for getrlimit to write.
+        let ok = unsafe { libc::getrlimit(which, &mut r) } == 0;
+        (ok && r.rlim_cur != libc::RLIM_INFINITY).then_some(r.rlim_cur as u64)
+    };
+    let (space, data) = (soft(libc::RLIMIT_AS), soft(libc::RLIMIT_DATA));
+    if space.is_none() && data.is_none() {
+        return u64::MAX;
+    }
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let left = |limit: Option<u64>, field: &str| match limit {
+        Some(l) => l.saturating_sub(kib_field(&status, field).unwrap_or(0)),
+        None => u64::MAX,
+    };
+    left(space, "VmSize:").min(left(data, "VmData:"))
+}
+
+#[cfg(not(target_os = "linux"))]
+fn process_headroom() -> u64 {
+    u64::MAX
 }
 
 /// Check that `count` items of `item_bytes` each fit under the limit; `what` names the
@@ -50,6 +134,9 @@ pub fn check(
     hint: &'static str,
 ) -> Result<()> {
     let bytes = (count as f64) * (item_bytes as f64);
+    if bytes <= SMALL && bytes <= machine() as f64 && EXPLICIT.load(Ordering::Relaxed) == 0 {
+        return Ok(());
+    }
     let limit = limit();
     if bytes > limit as f64 {
         return Err(Error::TooLarge {

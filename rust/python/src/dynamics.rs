@@ -6,6 +6,7 @@ use wiperrs_core::{
     EnergyOutput, Keep, Method, NormalForce, Options, Output, Problem, Schedule, StabilityLimit,
 };
 
+use crate::arrays::{empty1, empty2};
 use crate::convert::{slice1, slice2};
 use crate::errors::{input_error, run_cancellable, run_detached, to_pyerr};
 use crate::specs::{body_of, BodySpec, FrictionSpec, LipSpec};
@@ -170,18 +171,6 @@ pub struct SimulationOutput {
     isa: &'static str,
 }
 
-/// An output array the core will fill completely (so it is not zeroed first).
-fn empty2<'py>(py: Python<'py>, rows: usize, cols: usize) -> Bound<'py, PyArray2<f64>> {
-    // SAFETY: every element is written by the core before the array reaches Python (the
-    // sink writes each sample row in order and the run fails as a whole otherwise).
-    unsafe { PyArray2::new(py, [rows, cols], false) }
-}
-
-fn empty1<'py>(py: Python<'py>, len: usize) -> Bound<'py, PyArray1<f64>> {
-    // SAFETY: as for `empty2`.
-    unsafe { PyArray1::new(py, [len], false) }
-}
-
 /// The problem a run integrates.
 #[allow(clippy::too_many_arguments)]
 fn problem(
@@ -307,13 +296,25 @@ pub fn simulate<'py>(
     };
     let layout = wiperrs_core::output_layout(&problem, &options).map_err(to_pyerr)?;
     let (rows, cols) = (layout.samples, layout.record.len());
-    let t = empty1(py, rows);
-    let x = record_x.then(|| empty2(py, rows, cols));
-    let v = record_v.then(|| empty2(py, rows, cols));
-    let e = energy.then(|| (empty1(py, rows), empty1(py, rows), empty1(py, rows)));
+    // Every element is written by the core before the arrays reach Python (the sink writes
+    // each sample row in order and the run fails as a whole otherwise).
+    let t = empty1::<f64>(py, "the output times", rows)?;
+    let samples = |name: &str| empty2::<f64>(py, name, rows, cols);
+    let x = record_x.then(|| samples("the output x")).transpose()?;
+    let v = record_v.then(|| samples("the output v")).transpose()?;
+    let e = if energy {
+        let one = || empty1::<f64>(py, "the output energy", rows);
+        Some((one()?, one()?, one()?))
+    } else {
+        None
+    };
     let with_body = problem.body.is_some();
-    let bx = with_body.then(|| empty2(py, rows, cols));
-    let bv = with_body.then(|| empty2(py, rows, cols));
+    let bx = with_body
+        .then(|| samples("the output body_x"))
+        .transpose()?;
+    let bv = with_body
+        .then(|| samples("the output body_v"))
+        .transpose()?;
     let stats = {
         let mut tw = t.readwrite();
         let mut xw = x.as_ref().map(|a| a.readwrite());

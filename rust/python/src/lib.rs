@@ -2,6 +2,7 @@
 //! GIL release live here; the numerics are in the core crate.
 use pyo3::prelude::*;
 
+mod arrays;
 mod contact;
 mod convert;
 mod dynamics;

@@ -4,13 +4,14 @@
 use std::collections::HashMap;
 use std::sync::Mutex;
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{Element, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use wiperrs_core::{
     ArcForces, FinishedStrokes as CoreStrokes, StrokeClock, WipeIntegrator, WipeMotion,
     WipeOptions, WipeProblem, WipeReducer as CoreReducer, WipeState, WipeStepper as CoreStepper,
 };
 
+use crate::arrays::{copy1, copy2};
 use crate::convert::{slice1, slice2};
 use crate::errors::{input_error, run_cancellable, run_detached, WiperrsError};
 use crate::specs::{body_of, BodySpec, FrictionSpec, LipSpec};
@@ -21,13 +22,15 @@ fn poisoned() -> PyErr {
     )
 }
 
-fn array1<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_slice(py, data)
+fn array1<'py, T: Element + Copy>(
+    py: Python<'py>,
+    data: &[T],
+) -> PyResult<Bound<'py, PyArray1<T>>> {
+    copy1(py, "a wipe chunk's array", data)
 }
 
 fn array2<'py>(py: Python<'py>, data: &[f64], cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let rows = data.len().checked_div(cols).unwrap_or(0);
-    PyArray1::from_slice(py, data).reshape([rows, cols])
+    copy2(py, "a wipe chunk's array", data, cols)
 }
 
 fn motion(
@@ -128,15 +131,15 @@ impl WipeChunk {
         self.t.len()
     }
     #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         array1(py, &self.t)
     }
     #[getter]
-    fn theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn theta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         array1(py, &self.theta)
     }
     #[getter]
-    fn omega<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn omega<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         array1(py, &self.omega)
     }
     #[getter]
@@ -167,20 +170,20 @@ impl WipeChunk {
     }
     /// The body's modal coordinates after the chunk (None without a body).
     #[getter]
-    fn q_end<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.has_body().then(|| array1(py, &self.q_end))
+    fn q_end<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        self.has_body().then(|| array1(py, &self.q_end)).transpose()
     }
     /// The body's modal velocities after the chunk (None without a body).
     #[getter]
-    fn p_end<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.has_body().then(|| array1(py, &self.p_end))
+    fn p_end<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        self.has_body().then(|| array1(py, &self.p_end)).transpose()
     }
     #[getter]
-    fn x_end<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn x_end<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         array1(py, &self.x_end)
     }
     #[getter]
-    fn v_end<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn v_end<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         array1(py, &self.v_end)
     }
 }
@@ -366,23 +369,23 @@ impl FinishedStrokes {
         self.inner.len()
     }
     #[getter]
-    fn index<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        PyArray1::from_slice(py, &self.inner.index)
+    fn index<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        array1(py, &self.inner.index)
     }
     #[getter]
-    fn samples<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        PyArray1::from_slice(py, &self.inner.samples)
+    fn samples<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        array1(py, &self.inner.samples)
     }
     #[getter]
-    fn direction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        PyArray1::from_slice(py, &self.inner.direction)
+    fn direction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        array1(py, &self.inner.direction)
     }
     #[getter]
-    fn t_start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn t_start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         array1(py, &self.inner.t_start)
     }
     #[getter]
-    fn t_end<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn t_end<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         array1(py, &self.inner.t_end)
     }
     #[getter]
@@ -458,24 +461,25 @@ impl WipeReducer {
     fn state<'py>(&self, py: Python<'py>) -> PyResult<State<'py>> {
         let r = self.inner.lock().map_err(|_| poisoned())?;
         let mut out = State::new();
-        let mut put = |name: &str, data: &[f64]| {
-            out.insert(name.to_string(), array1(py, data).into_any());
+        let mut put = |name: &str, data: &[f64]| -> PyResult<()> {
+            out.insert(name.to_string(), array1(py, data)?.into_any());
+            Ok(())
         };
         if let Some(s) = &r.strokes {
-            put("strokes.counters", &[s.current as f64, s.count as f64]);
-            put("strokes.shift", &s.shift);
-            put("strokes.s1", &s.s1);
-            put("strokes.s2", &s.s2);
-            put("strokes.lo", &s.lo);
-            put("strokes.hi", &s.hi);
+            put("strokes.counters", &[s.current as f64, s.count as f64])?;
+            put("strokes.shift", &s.shift)?;
+            put("strokes.s1", &s.s1)?;
+            put("strokes.s2", &s.s2)?;
+            put("strokes.lo", &s.lo)?;
+            put("strokes.hi", &s.hi)?;
         }
         if let Some(w) = &r.welch {
             put(
                 "welch.counters",
                 &[w.buffer_start as f64, w.segments as f64],
-            );
-            put("welch.buffer", &w.buffer);
-            put("welch.psd_sum", &w.psd_sum);
+            )?;
+            put("welch.buffer", &w.buffer)?;
+            put("welch.psd_sum", &w.psd_sum)?;
         }
         Ok(out)
     }
