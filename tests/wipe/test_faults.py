@@ -116,7 +116,6 @@ def _read_everything(path: Path) -> dict[str, np.ndarray]:
 def test_random_corruption_is_always_detected_never_garbage(tmp_path: Path,
                                                             reference: WipeRun) -> None:
     assert reference.store is not None
-    from wiperrs.wipe import journal as jr
 
     clean = reference.store.read_bytes()
     ref = _read_everything(reference.store)
