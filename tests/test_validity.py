@@ -54,3 +54,34 @@ def test_a_crushed_lip_and_a_blade_on_a_point_warn() -> None:
     assert len(msgs) == 1 and "only 3 node(s)" in msgs[0]
     msgs = validity.contact_warnings(np.zeros(308), np.full(308, 0.4), np.ones(308, bool), 0.65)
     assert len(msgs) == 1 and "backbone deflection" in msgs[0]
+
+
+def _flat_messages(x: np.ndarray, slip: np.ndarray, nodes: np.ndarray) -> tuple[str, ...]:
+    """The messages as the whole-history functions find them (flat argmax: first sample in
+    row order)."""
+    out = []
+    travel, col = validity.lip_travel(x)
+    if travel > reference.LIP_FLIP_TRAVEL:
+        out.append(validity._travel_message(travel, int(nodes[col])))
+    frac, col = validity.slip_reversal(slip)
+    if frac > reference.SLIP_REVERSAL_LIMIT:
+        out.append(validity._reversal_message(frac, int(nodes[col])))
+    return tuple(out)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_envelope_in_pieces_equals_the_whole_history(seed: int) -> None:
+    # Quantised values make ties (equal largest travel at several nodes and samples): the
+    # node named is still the first in row order, whatever the pieces.
+    rng = np.random.default_rng(seed)
+    rows = int(rng.integers(1, 3000))
+    x = np.round(rng.normal(0.0, 1e-3, (rows, 5)), 4)
+    slip = np.round(rng.normal(0.5, 1.0, (rows, 5)), 1)
+    nodes = np.array([0, 3, 9, 17, 40])
+    env = validity.LipEnvelope(5)
+    cuts = np.sort(rng.integers(0, rows, int(rng.integers(0, 6))))
+    for a, b in zip([0, *cuts], [*cuts, rows], strict=True):
+        env.update(x[a:b], slip[a:b])
+        env = validity.LipEnvelope.from_state(env.state(), 5)  # as a checkpoint keeps it
+    assert env.messages(nodes) == _flat_messages(x, slip, nodes)
+    assert validity.dynamics_warnings(x, slip, nodes) == _flat_messages(x, slip, nodes)

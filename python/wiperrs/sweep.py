@@ -70,9 +70,19 @@ BATCH_SECONDS = 0.1
 SETTLING_BAND = 0.05
 
 
+#: Bytes one design of a grid takes in Python besides its run: its override mapping (about
+#: 190 bytes with two keys, measured with tracemalloc) and its result row, both about 100
+#: bytes per entry.
+_DESIGN_BYTES = 100
+_ENTRY_BYTES = 100
+
+
 def _expand(base: Design, grid: Mapping[str, Sequence[Any]] | None,
-            designs: Sequence[Mapping[str, Any]] | None) -> list[dict[str, Any]]:
-    """The override mappings of the sweep, checking names and values' types up front."""
+            designs: Sequence[Mapping[str, Any]] | None,
+            columns: int = 0) -> list[dict[str, Any]]:
+    """The override mappings of the sweep, checking names and values' types up front, and
+    that a grid's designs (with ``columns`` metrics each) fit in memory before expanding
+    it."""
     if grid is not None and designs is not None:
         raise InputError("give grid or designs, not both")
     valid = set(base.parameter_names()) | {f"run.{k}" for k in RUN_KEYS}
@@ -112,6 +122,10 @@ def _expand(base: Design, grid: Mapping[str, Sequence[Any]] | None,
         if not vals:
             raise InputError(f"grid[{name!r}] is empty: give at least one value")
         axes.append([(name, v) for v in vals])
+    count = math.prod(len(a) for a in axes)  # an int: no overflow however many
+    checks.allocation(f"a sweep grid of {count} designs (their overrides and result rows)",
+                      count, _DESIGN_BYTES + _ENTRY_BYTES * (len(axes) + columns + 1),
+                      "give fewer grid values per call (split the sweep into parts)")
     return [dict(combo) for combo in itertools.product(*axes)]
 
 
@@ -543,7 +557,7 @@ def sweep(
     if executor is not None and not isinstance(executor, Executor):
         raise InputError(f"executor must be a concurrent.futures.Executor (or None), got "
                          f"{type(executor).__name__}")
-    overrides = _expand(base, grid, designs)
+    overrides = _expand(base, grid, designs, len(wanted))
     with tqdm(total=len(overrides), desc="sweep", unit="design", disable=not show) as bar:
         if executor is None:
             rows = _run_local(base, overrides, wanted, threads, bar)

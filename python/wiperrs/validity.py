@@ -71,9 +71,9 @@ def dynamics_warnings(x: FloatArray, slip: FloatArray | None,
     return env.messages(nodes)
 
 
-#: Rows per block when a history is scanned: bounds the temporaries (a few MB for the 308
-#: nodes of the reference) whatever the history's length.
-_BLOCK_ROWS = 4096
+#: Rows per block when a history is scanned: bounds the temporaries (2.5 MB for the 308
+#: nodes of the reference, cache-sized) whatever the history's length.
+_BLOCK_ROWS = 1024
 
 
 class LipEnvelope:
@@ -115,22 +115,23 @@ class LipEnvelope:
             b = a + _BLOCK_ROWS
             travel = x[a:b] if body_x is None else x[a:b] - body_x[a:b]
             self.update(travel)
-            slip = omega[a:b, None] * radius[None, :] - v[a:b]
+            slip = omega[a:b, None] * radius[None, :]
+            slip -= v[a:b]
             backward = omega[a:b] < 0.0
             against = slip <= 0.0
             if backward.any():
-                against[backward] = slip[backward] >= 0.0
+                np.greater_equal(slip, 0.0, out=against, where=backward[:, None])
             self.reversed += np.count_nonzero(against, axis=0)
             self.slip_rows += slip.shape[0]
 
     def _travel(self, block: FloatArray, row0: int) -> None:
         if block.size == 0:
             return
-        row = np.argmax(block, axis=0)
-        peak = block[row, np.arange(block.shape[1])]
-        better = peak > self.travel
-        self.travel[better] = peak[better]
-        self.first[better] = row0 + row[better]
+        peak = block.max(axis=0)  # a fast reduction; the rows only where a column grows
+        better = np.flatnonzero(peak > self.travel)
+        if better.size:
+            self.travel[better] = peak[better]
+            self.first[better] = row0 + np.argmax(block[:, better], axis=0)
 
     def messages(self, nodes: FloatArray | np.ndarray) -> tuple[str, ...]:
         """The messages (see :func:`dynamics_warnings`); ``nodes`` are the columns' node

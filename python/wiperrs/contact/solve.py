@@ -538,6 +538,10 @@ def solve_contact_many(
                          f"{type(screens).__name__}")
     if len(screens) == 0:
         raise InputError("screens must hold at least one Screen")
+    # Before any screen is resolved: per node its row of the stack, the core's results and
+    # the validity check's temporaries (about 80 bytes), per screen its Python objects.
+    checks.allocation(f"solve_contact_many over {len(screens)} screens of {blade.n_nodes} nodes",
+                      len(screens), 80 * blade.n_nodes + 256, "solve fewer screens per call")
     resolved = []
     for i, screen in enumerate(screens):
         if not isinstance(screen, Screen):
@@ -547,8 +551,6 @@ def solve_contact_many(
     if len(kinds) != 1:
         raise InputError("screens must all be of one kind (curvature or heights), got both")
     threads = checks.n_threads(n_threads)
-    checks.allocation("solve_contact_many's results", len(resolved) * blade.n_nodes, 8 * 5,
-                      "solve fewer screens per call")
     # Row by row into one array, not np.stack: for tens of thousands of screens the stack is
     # one uninterruptible copy of a few hundred MB (0.3-0.8 s measured), past which a Ctrl-C
     # waits; a Python loop of row copies costs about as much and sees the signal between rows.

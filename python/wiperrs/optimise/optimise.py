@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .._common.checks import in_range, integer_at_least
+from .._common.checks import allocation, in_range, integer_at_least
 from .._common.types import FloatArray
 from ..contact.solve import Contact, solve_contact_many
 from ..contact.surface import Surface
@@ -229,6 +229,15 @@ def _row(many: Any, k: int, screen: Any) -> Contact:
                    blade=many.blade, screen=screen, load=many.load, attachment=many.attachment)
 
 
+def _check_workspace(n: int, cases: int, nodes: int) -> None:
+    """Refuse, before the first solve, an optimisation whose work arrays cannot fit: SLSQP's
+    workspace (about 4.5 (n + 1)^2 doubles for n variables, as its Fortran sizes it) and the
+    dense Jacobians of the least-squares start and the constraints."""
+    allocation(f"the optimiser's work arrays over {n} variables", 5 * (n + 1) ** 2
+               + (cases + nodes) * (n + 1), 8, "vary fewer values: a knot count (knots=12) "
+               "instead of 'element', or fewer names in vary")
+
+
 class _Run:
     """One SLSQP run: the scaled problem, its constraints, the history and the best point."""
 
@@ -237,6 +246,7 @@ class _Run:
         self.problem = problem
         self.vector = problem.vector
         self.m = len(problem.specs)
+        _check_workspace(self.vector.size, self.m, self.vector.base_blade.n_nodes)
         self.epigraph = worst_case and self.m > 1
         self.worst_case = worst_case
         self.span = self.vector.typical

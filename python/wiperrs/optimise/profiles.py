@@ -13,6 +13,7 @@ from itertools import pairwise
 
 import numpy as np
 
+from .._common.checks import allocation
 from .._common.types import FloatArray
 from ..errors import InputError
 
@@ -113,7 +114,10 @@ def _piece_index(points: FloatArray, spans: list[tuple[float, float]],
 
 
 def element_basis(n: int) -> ProfileBasis:
-    """One free value per point: the identity."""
+    """One free value per point: the identity (refused, before it is made, where its n x n
+    doubles would not fit in memory)."""
+    allocation(f"knots = 'element' over {n} points (a {n} x {n} basis)", n * n, 8,
+               "give a knot count (e.g. knots=12) for a blade of this many nodes")
     return ProfileBasis(matrix=np.eye(n), knot_positions=np.arange(n, dtype=np.float64),
                         piece_of_knot=(0,) * n)
 

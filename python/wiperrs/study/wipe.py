@@ -82,5 +82,7 @@ def wipe_part(design: Design, out: Path, *, seconds: float) -> tuple[list[Path],
                                        float(pressure[:, -1].max())],
         "heel_rms_mm": float(np.sqrt(np.mean((x[:, 0] - x[:, 0].mean()) ** 2)) * 1e3),
         "heel_max_travel_mm": float(np.abs(x[:, 0]).max() * 1e3),
+        # The run's validity warnings (the report lists them): the chain flips at reversals.
+        "warnings": list(run.warnings),
     }
     return files, results

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._common.checks import finite, integer_at_least
+from .._common.checks import allocation, finite, integer_at_least
 from .._common.types import FloatArray
 from ..contact.blade import Blade
 from ..contact.screen import Screen
@@ -183,7 +183,9 @@ def contact_through_arc(
     if not isinstance(blade, Blade):
         raise InputError(f"blade must be a wiperrs.Blade, got {type(blade).__name__}")
     if isinstance(angles, WipePattern):
-        theta = angles.angles(integer_at_least("n_angles", n_angles, 2))
+        count = integer_at_least("n_angles", n_angles, 2)
+        _check_table("n_angles", count, blade.n_nodes)
+        theta = angles.angles(count)
     else:
         theta = _angles("angles", angles)
         if theta.size == 0:
@@ -195,6 +197,7 @@ def contact_through_arc(
                 f"angles[{i}] = {theta[i]} is invalid: angles must increase strictly "
                 f"(previous {theta[i - 1]})"
             )
+        _check_table("angles", theta.size, blade.n_nodes)
     point = _as_point("spindle", spindle)
     off = finite("offset", offset)
     heights = surface.heights_along(blade, theta, spindle=point, offset=off)
@@ -208,6 +211,14 @@ def contact_through_arc(
         surface=surface, load=batch.load, attachment=batch.attachment, spindle=point,
         offset=off, warnings=_at_angles(batch.warnings, theta),
     )
+
+
+def _check_table(name: str, count: int, nodes: int) -> None:
+    """Refuse, before any of it is made, a table that cannot fit: per angle and node its
+    heights, its screen's copy and the batch's results and temporaries (about 96 bytes), per
+    angle its screen object."""
+    allocation(f"{name}: the contact table of {count} angles x {nodes} nodes", count,
+               96 * nodes + 512, "use fewer angles (n_angles)")
 
 
 def _at_angles(notes: tuple[str, ...], theta: FloatArray) -> tuple[str, ...]:

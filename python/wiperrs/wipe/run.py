@@ -256,9 +256,14 @@ def simulate_wipe(
         would not fit).
     resume
         Go on from the store's checkpoint (the store must exist and describe the same run);
-        the result is bit-identical to an uninterrupted run.
+        the result is bit-identical to an uninterrupted run. Before anything changes, every
+        checksum in the store is checked (head, checkpoint, meta and each chunk's directory
+        and sample and stroke blobs: the whole file is read once), so a damaged chunk is a
+        StoreError here, not a run extended past it.
     overwrite
-        Replace an existing store (without it, an existing store is refused unless resuming).
+        Replace an existing store (without it, an existing store is refused unless resuming,
+        also one another run creates meanwhile). A store another writer is writing is never
+        replaced: one writer per store (:mod:`wiperrs.wipe.lock`), overwrite included.
     progress
         True: a tqdm progress bar on stderr; False: none; a callable: called with a
         :class:`WipeProgress` after each chunk is saved (raising ``KeyboardInterrupt`` from it
@@ -302,6 +307,9 @@ def simulate_wipe(
     -------
     WipeRun
         With a store, its arrays are read lazily from it (:meth:`WipeRun.open` reopens it).
+        Its ``warnings`` list where the whole run (a resumed one from its start) leaves the
+        models (:mod:`wiperrs.validity`); they are also issued as one
+        :class:`~wiperrs.ValidityWarning`.
 
     Raises
     ------
@@ -316,8 +324,11 @@ def simulate_wipe(
     StabilityError
         ``dt`` beyond the RK4 stability estimate at the largest contact force.
     StoreError
-        A damaged store (on resume), or a write that failed: a full disk names the path and
-        the space needed; every finished chunk stays readable and resumable.
+        A damaged store (on resume: any byte that fails its checksum), a store another
+        writer holds (naming it: "process N", or another thread of this process), a store
+        replaced or removed under this run by something that took no lock (the run stops:
+        it never returns another run's samples), or a write that failed: a full disk names
+        the path and the space needed; every finished chunk stays readable and resumable.
     """
     plan = _prepare(design, surface, pattern, duration, locals())
     start = _resume(plan) if plan.resume else _fresh(plan)

@@ -93,6 +93,7 @@ def run_dataset(run: WipeRun) -> Any:
         "dt": run.dt, "dt_units": "s", "sample_rate": run.sample_rate,
         "sample_rate_units": "1/s", "duration": run.duration, "t_done": run.t_done,
         "complete": int(run.complete), "store": "" if run.store is None else str(run.store),
+        "warnings": json.dumps(list(run.warnings)),  # the validity warnings, JSON (netCDF3)
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 

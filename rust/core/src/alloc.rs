@@ -106,7 +106,10 @@ fn process_headroom() -> u64 {
         };
         // SAFETY: `r` is a valid rlimit for getrlimit to write.
         let ok = unsafe { libc::getrlimit(which, &mut r) } == 0;
-        (ok && r.rlim_cur != libc::RLIM_INFINITY).then_some(r.rlim_cur as u64)
+        // rlim_t is u64 on 64-bit Linux, narrower on some 32-bit targets.
+        #[allow(clippy::useless_conversion)]
+        let cur = u64::from(r.rlim_cur);
+        (ok && r.rlim_cur != libc::RLIM_INFINITY).then_some(cur)
     };
     let (space, data) = (soft(libc::RLIMIT_AS), soft(libc::RLIMIT_DATA));
     if space.is_none() && data.is_none() {
@@ -192,4 +195,24 @@ pub fn zeroed<T: Zeroable>(what: &'static str, len: usize, hint: &'static str) -
     // of `T` (so capacity `len`, alignment of `T`), and all `len` are initialised: zero bytes
     // are a valid `T` (`Zeroable`).
     Ok(unsafe { Vec::from_raw_parts(ptr, len, len) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_kib_field_reads_in_bytes() {
+        let status = "VmPeak:\t  152456 kB\nVmSize:\t  152148 kB\n";
+        assert_eq!(kib_field(status, "VmSize:"), Some(152_148 * 1024));
+        assert_eq!(kib_field(status, "VmData:"), None);
+    }
+
+    #[test]
+    fn the_limit_is_at_most_the_machine_s_memory_and_a_cgroup_s() {
+        let limit = limit();
+        assert!(limit > 0);
+        assert!(limit <= physical_memory().unwrap_or(u64::MAX));
+        assert!(limit <= cgroup_limit().unwrap_or(u64::MAX));
+    }
 }

@@ -168,8 +168,8 @@ pub enum Error {
     },
     /// A buffer sized by the input would not fit in memory.
     #[error(
-        "{what} would need {bytes:.4e} bytes, more than the {limit:.4e} bytes this machine \
-         allows: {hint}"
+        "{what} would need {bytes:.4e} bytes, more than the {limit:.4e} bytes this process \
+         may take (the machine's memory, its cgroup's limit, ulimit -v): {hint}"
     )]
     TooLarge {
         /// The buffer.
