@@ -53,6 +53,28 @@ def test_overwrite_is_refused_while_another_writer_holds_the_store(tmp_path: Pat
     assert not list(tmp_path.glob(".one.wipe.*.tmp"))
 
 
+def test_overwrite_and_resume_name_a_writer_in_another_process(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    path = tmp_path / "held.wipe"
+    _run(0.1, path)
+    # Another process holds the writer's lock (as a run writing there does).
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import fcntl, os, sys, time; fd = os.open(sys.argv[1], os.O_RDWR); "
+         "fcntl.flock(fd, fcntl.LOCK_EX); print('held', flush=True); time.sleep(30)",
+         str(path)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+        for kw in ({"overwrite": True}, {"resume": True}):
+            with pytest.raises(StoreError, match=f"is being written by process {holder.pid}"):
+                _run(0.2, path, **kw)
+    finally:
+        holder.kill()
+        holder.communicate()
+    assert _run(0.2, path, resume=True).complete  # the lock went with its process
+
+
 def test_a_writer_whose_store_is_replaced_stops_with_a_store_error(tmp_path: Path) -> None:
     path, other = tmp_path / "mine.wipe", tmp_path / "other.wipe"
     _run(0.1, other, load=20.0)
