@@ -9,8 +9,14 @@ process has mapped already, as the core's ``alloc::limit`` does.
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
+
+try:
+    import resource
+except ImportError:  # pragma: no cover - not on POSIX
+    resource = None  # type: ignore[assignment]
 
 #: Where cgroup v2 and the v1 memory controller are mounted (Linux).
 _CGROUP_V2 = Path("/sys/fs/cgroup")
@@ -30,6 +36,7 @@ def _kib_field(path: str, name: str) -> int | None:
     return None
 
 
+@functools.cache
 def physical_memory() -> int:
     """Bytes of physical memory of this machine; a very large number where it cannot be
     told."""
@@ -102,9 +109,7 @@ def cgroup_memory() -> tuple[int, int]:
 def rlimit_headroom() -> int:
     """What ``RLIMIT_AS`` and ``RLIMIT_DATA`` leave beside the process's current address
     space and data (``VmSize``, ``VmData``); very large when neither is set."""
-    try:
-        import resource
-    except ImportError:  # pragma: no cover - not on POSIX
+    if resource is None:  # pragma: no cover - not on POSIX
         return _UNLIMITED
     left = _UNLIMITED
     for which, field in ((resource.RLIMIT_AS, "VmSize:"), (resource.RLIMIT_DATA, "VmData:")):
@@ -114,10 +119,19 @@ def rlimit_headroom() -> int:
     return max(left, 0)
 
 
+
+@functools.cache
+def _machine_limit() -> int:
+    """The machine's memory and its cgroup's limit, read once (they do not change while it
+    runs; a sweep checks each design against them)."""
+    return min(physical_memory(), cgroup_memory()[0])
+
+
 def memory_limit() -> int:
     """The most bytes one allocation (or one call's buffers together) may take: the least
-    of the machine's memory, the cgroup's limit and the rlimits' headroom."""
-    return min(physical_memory(), cgroup_memory()[0], rlimit_headroom())
+    of the machine's memory, the cgroup's limit and the rlimits' headroom (read each time,
+    and only where an rlimit is set: what the process has mapped changes)."""
+    return min(_machine_limit(), rlimit_headroom())
 
 
 def memory_available() -> int | None:

@@ -15,9 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._common.memory import memory_available
-from .._common.types import FloatArray
 from ..errors import InputError
-from ..validity import LipEnvelope
 from .store import COLUMN_BLOCK, State, StoreWriter, sample_names
 
 if TYPE_CHECKING:
@@ -128,17 +126,14 @@ def check_memory(rows: int, cols: int, *, keep_samples: bool, velocity: bool,
 
 
 class Pipeline:
-    """The writer thread: reductions, the lip's validity envelope and sink, chunk after
-    chunk, in order. ``radius`` is that of the recorded nodes (it forms the slip)."""
+    """The writer thread: reductions and sink, chunk after chunk, in order. Each chunk comes
+    with the state of the lip's validity envelope after it (kept in its checkpoint)."""
 
-    def __init__(self, reducer: WipeReducer, sink: Sink, envelope: LipEnvelope,
-                 radius: FloatArray) -> None:
+    def __init__(self, reducer: WipeReducer, sink: Sink) -> None:
         self.reducer = reducer
         self.sink = sink
-        self.envelope = envelope
-        self.radius = radius
         self.pending = 0
-        self._in: queue.Queue[tuple[WipeChunk, int] | None] = queue.Queue(maxsize=1)
+        self._in: queue.Queue[tuple[WipeChunk, int, State] | None] = queue.Queue(maxsize=1)
         self._out: queue.Queue[BaseException | None] = queue.Queue()
         self._failed = False
         self._thread = threading.Thread(target=self._work, name="wiperrs-wipe-writer",
@@ -150,12 +145,10 @@ class Pipeline:
             if self._failed:  # nothing after a failed chunk is saved
                 self._out.put(None)
                 continue
-            chunk, left = item
+            chunk, left, envelope = item
             try:
                 strokes = self.reducer.update(chunk)
-                self.envelope.update_run(chunk.x, chunk.v, chunk.omega, self.radius,
-                                         chunk.body_x)
-                state = {**self.reducer.state(), **self.envelope.state()}
+                state = {**self.reducer.state(), **envelope}
                 self.sink.append(chunk, strokes, state, left)
             except BaseException as exc:  # handed to the caller's thread
                 self._failed = True
@@ -163,9 +156,9 @@ class Pipeline:
             else:
                 self._out.put(None)
 
-    def submit(self, chunk: WipeChunk, chunks_left: int) -> None:
+    def submit(self, chunk: WipeChunk, chunks_left: int, envelope: State) -> None:
         """Hand a chunk to the writer (blocks while the one before it still waits)."""
-        self._in.put((chunk, chunks_left))
+        self._in.put((chunk, chunks_left, envelope))
         self.pending += 1
 
     def wait(self) -> None:

@@ -634,7 +634,7 @@ def _run_chunks(plan: _Plan, start: _Start, stepper: _core.WipeStepper,
     done = start.done
     report = _Progress(plan, done)
     radius = np.asarray(plan.inp.blade.radius, dtype=np.float64)[plan.record_idx]
-    pipe = Pipeline(reducer, sink, envelope, radius)
+    pipe = Pipeline(reducer, sink)
     complete = False
     try:
         waiting: tuple[int, int] | None = None  # (samples done, rows) of the chunk in the pipe
@@ -642,11 +642,14 @@ def _run_chunks(plan: _Plan, start: _Start, stepper: _core.WipeStepper,
             # Chunks sit on a fixed grid of chunk_rows samples (a resume rejoins it).
             n = min(plan.chunk_rows - done % plan.chunk_rows, plan.total - done)
             chunk = stepper.advance(n)
+            # On this thread, not the writer's: a Ctrl-C then waits only for the writer's
+            # own work on the chunk before (the reductions and the store), as before.
+            envelope.update_run(chunk.x, chunk.v, chunk.omega, radius, chunk.body_x)
             if waiting is not None:
                 pipe.wait()
                 report.saved(*waiting)
             left = math.ceil((plan.total - done) / plan.chunk_rows)
-            pipe.submit(chunk, left)
+            pipe.submit(chunk, left, envelope.state())
             done += n
             waiting = (done, n)
         if waiting is not None:
