@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import fcntl
 import os
-import threading
 from pathlib import Path
 
 from ..errors import StoreError
@@ -54,8 +53,8 @@ def holder(ident: Identity | None) -> str:
                 if len(parts) >= 6 and parts[1] == "FLOCK" and parts[5] == key:
                     pid = int(parts[4])
                     if pid == os.getpid():
-                        return (f"another writer in this process (pid {pid}, e.g. another "
-                                f"thread than {threading.current_thread().name})")
+                        return (f"another writer in this process (pid {pid}: another "
+                                "thread, or a call still writing it)")
                     return f"process {pid}" if pid > 0 else "another writer"
     except (OSError, ValueError):
         pass
