@@ -33,7 +33,8 @@ A record is a 56-byte header (magic, kind, payload length, sample rows and strok
 holds, CRC32 of its directory, CRC32 of the header), a JSON directory and the array blobs the
 directory lists, each with its own CRC32, codec, dtype and shape. Every byte of the file is
 covered by a checksum or must be zero, and each is checked when it is read (the head, the
-slots and the meta on open; record headers on the scan; blobs when an array reads them).
+slots and the meta on open; record headers on the scan; blobs when an array reads them, and
+every blob before a resume extends the run).
 
 A checkpoint names ``data_end``, the end of the last chunk it covers; anything after it (a
 chunk a kill cut short) is not part of the store and a resume truncates it away. The
