@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._common.checks import integer_at_least
+from .._common.checks import allocation, integer_at_least
 from .._common.types import FloatArray
 from ..contact.blade import Blade
 from ..contact.screen import Screen
@@ -55,6 +55,11 @@ class ArcContact:
         The screen heights each solve saw (m), same shape.
     iterations
         Active-set iterations per angle.
+    warnings
+        Where a contact leaves its models (:func:`wiperrs.validity.contact_warnings`), each
+        starting ``theta[k] = ... deg:`` with the angle's index; empty when all are inside
+        (:func:`wiperrs.solve_contact_many` issues them as a
+        :class:`~wiperrs.ValidityWarning`).
     """
 
     theta: FloatArray
@@ -70,6 +75,7 @@ class ArcContact:
     attachment: float
     spindle: tuple[float, float]
     offset: float
+    warnings: tuple[str, ...] = ()
 
     def __len__(self) -> int:
         return int(self.theta.shape[0])
@@ -177,12 +183,15 @@ def contact_through_arc(
     if not isinstance(blade, Blade):
         raise InputError(f"blade must be a wiperrs.Blade, got {type(blade).__name__}")
     if isinstance(angles, WipePattern):
-        theta = angles.angles(integer_at_least("n_angles", n_angles, 2, MAX_ARC_ANGLES))
+        count = integer_at_least("n_angles", n_angles, 2, MAX_ARC_ANGLES)
+        _check_table("n_angles", count, blade.n_nodes)
+        theta = angles.angles(count)
         where = f"n_angles = {n_angles} over arc = {angles.arc:g} rad: angle "
     else:
         theta = _angles("angles", angles)
         if theta.size == 0:
             raise InputError("angles must hold at least one wipe angle (rad)")
+        _check_table("angles", theta.size, blade.n_nodes)
         where = "angles["
     step = np.diff(theta)
     if np.any(step <= 0.0):  # the pattern's grid too: its angles must be distinct floats
@@ -202,5 +211,23 @@ def contact_through_arc(
         theta=theta, s=blade.s, force=batch.force, pressure=batch.pressure,
         in_contact=batch.in_contact, heights=heights, iterations=batch.iterations, blade=blade,
         surface=surface, load=batch.load, attachment=batch.attachment, spindle=point,
-        offset=off,
+        offset=off, warnings=_at_angles(batch.warnings, theta),
     )
+
+
+def _check_table(name: str, count: int, nodes: int) -> None:
+    """Refuse, before any of it is made, a table that cannot fit: per angle and node its
+    heights, its screen's copy and the batch's results and temporaries (about 96 bytes), per
+    angle its screen object."""
+    allocation(f"{name}: the contact table of {count} angles x {nodes} nodes", count,
+               96 * nodes + 512, "use fewer angles (n_angles)")
+
+
+def _at_angles(notes: tuple[str, ...], theta: FloatArray) -> tuple[str, ...]:
+    """The batch's ``screens[k]: ...`` messages, naming wipe angle ``k`` instead."""
+    out = []
+    for note in notes:
+        head, _, rest = note.partition(": ")
+        k = int(head[len("screens["):-1])
+        out.append(f"theta[{k}] = {np.degrees(theta[k]):.4g} deg: {rest}")
+    return tuple(out)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from .._common.memory import memory_available
 from ..errors import InputError
 from .store import COLUMN_BLOCK, State, StoreWriter, sample_names
 
@@ -105,42 +106,34 @@ class MemorySink:
         return np.zeros((0, cols)) if name in ("mean", "rms", "p2p") else np.zeros(0, np.int64)
 
 
-def available_memory() -> int | None:
-    """Bytes of memory available for new allocations (Linux ``MemAvailable``), or None."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError):
-        return None
-    return None
-
-
 def check_memory(rows: int, cols: int, *, keep_samples: bool, velocity: bool,
                  itemsize: int, body: bool = False) -> None:
-    """Refuse, before running, a run without a store whose samples cannot fit in memory."""
+    """Refuse, before running, a run without a store whose samples cannot fit in memory
+    (80 % of what :func:`wiperrs._common.memory.memory_available` finds: MemAvailable, the
+    cgroup's free memory, what ``ulimit -v`` leaves)."""
     arrays = len(sample_names(keep_samples, velocity, body))
     per_row = 3 * 8 + cols * itemsize * arrays
     need = rows * per_row
-    free = available_memory()
+    free = memory_available()
     if free is not None and need > 0.8 * free:
         raise InputError(
             f"this run keeps {rows} samples x {cols} nodes in memory, {need / 1e9:.3g} GB, "
-            f"more than the {0.8 * free / 1e9:.3g} GB available (80 % of MemAvailable): "
+            f"more than the {0.8 * free / 1e9:.3g} GB available to this process (80 % of "
+            "the least of MemAvailable, its cgroup's free memory and what ulimit -v leaves): "
             "stream it to a store (store='run.wipe'), or record fewer nodes, keep no samples "
             "(keep_samples=False), use a lower sample_rate or a shorter duration"
         )
 
 
 class Pipeline:
-    """The writer thread: reductions and sink, chunk after chunk, in order."""
+    """The writer thread: reductions and sink, chunk after chunk, in order. Each chunk comes
+    with the state of the lip's validity envelope after it (kept in its checkpoint)."""
 
     def __init__(self, reducer: WipeReducer, sink: Sink) -> None:
         self.reducer = reducer
         self.sink = sink
         self.pending = 0
-        self._in: queue.Queue[tuple[WipeChunk, int] | None] = queue.Queue(maxsize=1)
+        self._in: queue.Queue[tuple[WipeChunk, int, State] | None] = queue.Queue(maxsize=1)
         self._out: queue.Queue[BaseException | None] = queue.Queue()
         self._failed = False
         self._thread = threading.Thread(target=self._work, name="wiperrs-wipe-writer",
@@ -152,19 +145,20 @@ class Pipeline:
             if self._failed:  # nothing after a failed chunk is saved
                 self._out.put(None)
                 continue
-            chunk, left = item
+            chunk, left, envelope = item
             try:
                 strokes = self.reducer.update(chunk)
-                self.sink.append(chunk, strokes, self.reducer.state(), left)
+                state = {**self.reducer.state(), **envelope}
+                self.sink.append(chunk, strokes, state, left)
             except BaseException as exc:  # handed to the caller's thread
                 self._failed = True
                 self._out.put(exc)
             else:
                 self._out.put(None)
 
-    def submit(self, chunk: WipeChunk, chunks_left: int) -> None:
+    def submit(self, chunk: WipeChunk, chunks_left: int, envelope: State) -> None:
         """Hand a chunk to the writer (blocks while the one before it still waits)."""
-        self._in.put((chunk, chunks_left))
+        self._in.put((chunk, chunks_left, envelope))
         self.pending += 1
 
     def wait(self) -> None:

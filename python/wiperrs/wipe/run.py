@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import _core
+from .. import _core, validity
 from .._common.checks import (
     _short,
     finite,
@@ -51,8 +51,10 @@ from ..dynamics.body import Body, support_extent
 from ..dynamics.friction import Stribeck, check_law
 from ..dynamics.lip import Lip
 from ..errors import InputError
+from ..validity import LipEnvelope
 from .arc import DEFAULT_ARC_ANGLES, MAX_ARC_ANGLES, contact_through_arc
 from .journal import CODECS
+from .lock import check_still_ours
 from .pattern import WipePattern
 from .pipeline import MemorySink, Pipeline, Sink, StoreSink, check_memory
 from .results import (
@@ -267,9 +269,14 @@ def simulate_wipe(
         would not fit).
     resume
         Go on from the store's checkpoint (the store must exist and describe the same run);
-        the result is bit-identical to an uninterrupted run.
+        the result is bit-identical to an uninterrupted run. Before anything changes, every
+        checksum in the store is checked (head, checkpoint, meta and each chunk's directory
+        and sample and stroke blobs: the whole file is read once), so a damaged chunk is a
+        StoreError here, not a run extended past it.
     overwrite
-        Replace an existing store (without it, an existing store is refused unless resuming).
+        Replace an existing store (without it, an existing store is refused unless resuming,
+        also one another run creates meanwhile). A store another writer is writing is never
+        replaced: one writer per store (:mod:`wiperrs.wipe.lock`), overwrite included.
     progress
         True: a tqdm progress bar on stderr; False: none; a callable: called with a
         :class:`WipeProgress` after each chunk is saved (raising ``KeyboardInterrupt`` from it
@@ -316,6 +323,9 @@ def simulate_wipe(
     -------
     WipeRun
         With a store, its arrays are read lazily from it (:meth:`WipeRun.open` reopens it).
+        Its ``warnings`` list where the whole run (a resumed one from its start) leaves the
+        models (:mod:`wiperrs.validity`); they are also issued as one
+        :class:`~wiperrs.ValidityWarning`.
 
     Raises
     ------
@@ -330,8 +340,11 @@ def simulate_wipe(
     StabilityError
         ``dt`` beyond the RK4 stability estimate at the largest contact force.
     StoreError
-        A damaged store (on resume), or a write that failed: a full disk names the path and
-        the space needed; every finished chunk stays readable and resumable.
+        A damaged store (on resume: any byte that fails its checksum), a store another
+        writer holds (naming it: "process N", or another thread of this process), a store
+        replaced or removed under this run by something that took no lock (the run stops:
+        it never returns another run's samples), or a write that failed: a full disk names
+        the path and the space needed; every finished chunk stays readable and resumable.
     """
     plan = _prepare(design, surface, pattern, duration, locals())
     start = _resume(plan) if plan.resume else _fresh(plan)
@@ -344,11 +357,17 @@ def simulate_wipe(
         if start.writer is not None:
             start.writer.close()
         raise
-    complete = _run_chunks(plan, start, stepper, reducer, sink)
+    envelope = LipEnvelope.from_state(start.reduce, plan.columns)
+    complete = _run_chunks(plan, start, stepper, reducer, sink, envelope)
     if plan.path is not None:
-        return WipeRun.open(plan.path)
-    assert isinstance(sink, MemorySink)
-    return _in_memory(plan, start, sink, reducer, complete)
+        assert start.writer is not None
+        check_still_ours(plan.path, start.writer.ident)  # never another run's samples
+        run = WipeRun.open(plan.path)
+    else:
+        assert isinstance(sink, MemorySink)
+        run = _in_memory(plan, start, sink, reducer, complete, envelope)
+    validity.warn(run.warnings, "simulate_wipe")
+    return run
 
 
 @dataclass(frozen=True)
@@ -506,6 +525,7 @@ class _Start:
     forces: FloatArray
     q: FloatArray | None = None  # the body's exact modal state (None: at rest, or no body)
     p: FloatArray | None = None
+    contact_warnings: tuple[str, ...] = ()  # the contact table's, over the arc
 
 
 def _resume(plan: _Plan) -> _Start:
@@ -515,7 +535,7 @@ def _resume(plan: _Plan) -> _Start:
                                     total=plan.total, codec=plan.codec)
     return _Start(writer, max(ck.samples - 1, 0), ck.step, ck.x, ck.v,
                   ck.reduce if ck.samples else {}, ck.contact_theta, ck.contact_force,
-                  ck.q, ck.p)
+                  ck.q, ck.p, tuple(writer.meta.get("contact_warnings", ())))
 
 
 def _fresh(plan: _Plan) -> _Start:
@@ -524,7 +544,7 @@ def _fresh(plan: _Plan) -> _Start:
     arc = contact_through_arc(inp.blade, plan.surface, plan.pattern, inp.load, inp.attachment,
                               spindle=plan.spindle, offset=plan.offset, n_angles=plan.n_angles)
     return _Start(None, 0, 0, None, None, {}, np.ascontiguousarray(arc.theta),
-                  np.ascontiguousarray(arc.force))
+                  np.ascontiguousarray(arc.force), contact_warnings=arc.warnings)
 
 
 def _create(plan: _Plan, start: _Start, modes: int) -> _Start:
@@ -543,7 +563,8 @@ def _create(plan: _Plan, start: _Start, modes: int) -> _Start:
         largest_state=_largest_state(plan, modes), columns=plan.columns,
         steps_per_sample=_stride(plan), store_dtype=plan.store_dtype, codec=plan.codec,
         keep_samples=plan.keep_samples, velocity=plan.velocity, strokes=plan.stroke_stats,
-        body=body)
+        body=body, notes={"contact_warnings": list(start.contact_warnings)},
+        replace=plan.overwrite)
     return replace(start, writer=writer)
 
 
@@ -565,6 +586,7 @@ def _largest_state(plan: _Plan, modes: int) -> State:
         out["welch.counters"] = np.zeros(2)
         out["welch.buffer"] = np.zeros(max(nper - 1, 0) * cols)
         out["welch.psd_sum"] = np.zeros(cols * (nper // 2 + 1))
+    out.update(LipEnvelope(cols).state())
     return out
 
 
@@ -596,8 +618,9 @@ def _stepper(plan: _Plan, start: _Start) -> _core.WipeStepper:
 
 def _reducer(plan: _Plan, start: _Start) -> _core.WipeReducer:
     """The streamed reductions, restored from the checkpoint when resuming."""
+    # The checkpoint's validity.* arrays are the envelope's (run in Python), not the core's.
     state = {k: np.ascontiguousarray(v, dtype=np.float64).ravel()
-             for k, v in start.reduce.items()} or None
+             for k, v in start.reduce.items() if not k.startswith("validity.")} or None
     return _core.WipeReducer(columns=plan.columns, period=plan.pattern.period,
                              outer_reversal=plan.pattern.outer_reversal_phase,
                              strokes=plan.stroke_stats, nperseg=plan.nperseg,
@@ -649,12 +672,13 @@ class _Progress:
 
 
 def _run_chunks(plan: _Plan, start: _Start, stepper: _core.WipeStepper,
-                reducer: _core.WipeReducer, sink: Sink) -> bool:
+                reducer: _core.WipeReducer, sink: Sink, envelope: LipEnvelope) -> bool:
     """Integrate chunk ``j + 1`` while chunk ``j`` is reduced and saved; the progress of
     chunk ``j`` is reported before chunk ``j + 1`` is handed on, so a callback that raises
     keeps exactly the chunks it was told about. Returns whether the run completed."""
     done = start.done
     report = _Progress(plan, done)
+    radius = np.asarray(plan.inp.blade.radius, dtype=np.float64)[plan.record_idx]
     pipe = Pipeline(reducer, sink)
     complete = False
     try:
@@ -663,11 +687,14 @@ def _run_chunks(plan: _Plan, start: _Start, stepper: _core.WipeStepper,
             # Chunks sit on a fixed grid of chunk_rows samples (a resume rejoins it).
             n = min(plan.chunk_rows - done % plan.chunk_rows, plan.total - done)
             chunk = stepper.advance(n)
+            # On this thread, not the writer's: a Ctrl-C then waits only for the writer's
+            # own work on the chunk before (the reductions and the store), as before.
+            envelope.update_run(chunk.x, chunk.v, chunk.omega, radius, chunk.body_x)
             if waiting is not None:
                 pipe.wait()
                 report.saved(*waiting)
             left = math.ceil((plan.total - done) / plan.chunk_rows)
-            pipe.submit(chunk, left)
+            pipe.submit(chunk, left, envelope.state())
             done += n
             waiting = (done, n)
         if waiting is not None:
@@ -692,7 +719,7 @@ def _run_chunks(plan: _Plan, start: _Start, stepper: _core.WipeStepper,
 
 
 def _in_memory(plan: _Plan, start: _Start, sink: MemorySink, reducer: _core.WipeReducer,
-               complete: bool) -> WipeRun:
+               complete: bool, envelope: LipEnvelope) -> WipeRun:
     def frozen(a: NDArray[Any]) -> NDArray[Any]:
         a = a[:sink.rows]
         a.setflags(write=False)
@@ -717,4 +744,5 @@ def _in_memory(plan: _Plan, start: _Start, sink: MemorySink, reducer: _core.Wipe
         duration=plan.duration, t_done=plan.total / plan.fs, complete=complete, store=None,
         dt=plan.inp.dt, sample_rate=plan.fs, config=json.loads(json.dumps(plan.config)),
         steps_per_sample=_stride(plan),
+        warnings=(*start.contact_warnings, *envelope.messages(plan.record_idx)),
     )
