@@ -94,6 +94,7 @@ def test_a_wipe_beyond_2_to_53_steps_is_refused(duration: float, extra: dict[str
         simulate_wipe(CHAIN, SURFACE, PATTERN, duration, progress=False, **extra)
 
 
+@pytest.mark.filterwarnings("ignore:simulate_wipe:wiperrs.errors.ValidityWarning")
 def test_a_chunk_longer_than_the_run_is_the_whole_run() -> None:
     # The chunk's memory check counts the rows a chunk can hold, not chunk * sample_rate.
     long = _wipe(chunk=1e6, keep_samples=True)

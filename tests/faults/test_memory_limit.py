@@ -39,8 +39,8 @@ TOO_LARGE = [
      ".with_overrides({'run.t_end': 500.0, 'run.sample_rate': 2000.0}))", ("t_end", "output")),
     ("solve_contact_many(10**6 screens)", "solve_contact_many(Blade.reference(), "
      "[Screen.arc(0.5)] * 10**6, 15.0)", ("screens",)),
-    ("contact_through_arc(n_angles=10**7)", "contact_through_arc(Blade.reference(), "
-     "Surface.reference(), pattern, 15.0, n_angles=10**7)", ("n_angles",)),
+    # contact_through_arc(n_angles=10**7) (22.9 GiB) is now refused by its range, before
+    # any size check (MAX_ARC_ANGLES: tests/faults/test_counts.py).
     ("optimise_blade(n_nodes=20000, knots='element')", "optimise_blade(Design.paper_chain()"
      ".with_overrides({'blade.n_nodes': 20000}), knots='element')", ("knots",)),
     ("sweep(10**7 designs)", "wiperrs.sweep(Design.paper_chain(), grid={'run.load': "
