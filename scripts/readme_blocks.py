@@ -12,6 +12,14 @@ entry's text must occur exactly once in the README's blocks, so a README edit th
 duplicates it fails the run instead of silently running something else. ``--list`` prints
 the table. In the docs pages a block right after the line ``<!-- blocks: skip (why) -->``
 is not run (installation commands, pending modules).
+
+Shown outputs are checked, not only run. A ```text block right after the line
+``<!-- output -->`` is the output of the block before it: that block's stdout must match it
+(the rule of :func:`shown_output.mismatch`: ``...`` for any text, numbers to the digits
+shown); the block before must be run as written (neither skipped nor substituted). A
+```python block of ``>>>`` examples runs as a doctest under the same rule. A comment that
+states a value after an expression statement (``x.sum()  # 10.0``) fails the run: nothing
+would check it, so it belongs in an output block.
 """
 
 from __future__ import annotations
@@ -26,6 +34,8 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
+
+from shown_output import mismatch, run_doctest, unchecked_comments
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -104,28 +114,46 @@ SUBSTITUTIONS = (
 
 _FENCE = re.compile(r"^```(\w+)[^\n]*\n(.*?)^```\s*$", re.MULTILINE | re.DOTALL)
 _SKIP = re.compile(r"<!--\s*blocks:\s*skip\b[^>]*-->\s*$")
+_OUTPUT = re.compile(r"<!--\s*output\s*-->\s*$")
 _LANGUAGES = ("python", "bash")
 
 
 @dataclass
 class Block:
-    """One fenced block: its language, first line number in the README and its code."""
+    """One fenced block: its language, first line number in the file, its code, and the
+    output shown right after it (``None``: none shown)."""
 
     language: str
     line: int
     code: str
     marked_skip: bool = False
+    shown: str | None = None
+
+    @property
+    def doctest(self) -> bool:
+        """Whether the block is ``>>>`` examples (run as a doctest)."""
+        return self.language == "python" and self.code.lstrip().startswith(">>>")
 
 
 def blocks(text: str) -> list[Block]:
-    """The ```python and ```bash blocks of ``text``, in order."""
-    found = []
+    """The ```python and ```bash blocks of ``text``, in order, with their shown outputs."""
+    found: list[Block] = []
+    previous = None  # the fenced block before this one, if it was a runnable one
     for m in _FENCE.finditer(text):
+        before = text[:m.start()].rstrip("\n").rsplit("\n", 1)[-1]
+        line = text.count("\n", 0, m.start()) + 1
+        if _OUTPUT.search(before):
+            if m.group(1) != "text" or previous is None or previous.shown is not None:
+                raise SystemExit(f"readme_blocks: the output block at line {line} must be a "
+                                 "```text block right after a python or bash block")
+            previous.shown = m.group(2)
+            previous = None
+            continue
+        previous = None
         if m.group(1) not in _LANGUAGES:
             continue
-        before = text[:m.start()].rstrip("\n").rsplit("\n", 1)[-1]
-        found.append(Block(m.group(1), text.count("\n", 0, m.start()) + 1, m.group(2),
-                           bool(_SKIP.search(before))))
+        previous = Block(m.group(1), line, m.group(2), bool(_SKIP.search(before)))
+        found.append(previous)
     return found
 
 
@@ -146,15 +174,33 @@ def substitute(found: list[Block], table: tuple[Substitution, ...]
     return list(zip(found, code, strict=True))
 
 
-def run_block(source: str, block: Block, code: str, where: Path) -> float:
-    """Run one block in ``where``; returns its seconds; exits on failure."""
-    env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
+def check_comments(source: str, block: Block) -> None:
+    """Exit if a python block states a value in a comment that nothing checks."""
+    if block.language != "python" or block.doctest:
+        return
+    for line, comment in unchecked_comments(block.code):
+        raise SystemExit(f"readme_blocks: {source} line {block.line + line}: the comment "
+                         f"{comment!r} states a value nothing checks: print it and show it "
+                         "in an output block (<!-- output --> then ```text), or drop it")
+
+
+def _command(block: Block, code: str) -> tuple[list[str], str | None]:
+    """The command running ``code`` and its stdin."""
+    if block.doctest:
+        return [sys.executable, str(Path(__file__).resolve()), "--doctest"], code
     if block.language == "python":
-        command = [sys.executable, "-c", code]
-    else:
-        command = ["bash", "-euo", "pipefail", "-c", code]
+        return [sys.executable, "-c", code], None
+    return ["bash", "-euo", "pipefail", "-c", code], None
+
+
+def run_block(source: str, block: Block, code: str, where: Path) -> float:
+    """Run one block in ``where`` and check its shown output; returns its seconds; exits
+    on failure."""
+    env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
+    command, stdin = _command(block, code)
     start = time.perf_counter()
-    proc = subprocess.run(command, cwd=where, env=env, stdin=subprocess.DEVNULL,
+    proc = subprocess.run(command, cwd=where, env=env, input=stdin,
+                          stdin=None if stdin is not None else subprocess.DEVNULL,
                           capture_output=True, text=True)
     seconds = time.perf_counter() - start
     if proc.returncode != 0:
@@ -162,6 +208,9 @@ def run_block(source: str, block: Block, code: str, where: Path) -> float:
         sys.stderr.write(proc.stderr)
         raise SystemExit(f"readme_blocks: the {block.language} block at {source} line "
                          f"{block.line} failed (exit {proc.returncode})")
+    if block.shown is not None and (why := mismatch(block.shown, proc.stdout)) is not None:
+        raise SystemExit(f"readme_blocks: the output shown after the block at {source} line "
+                         f"{block.line} is not what it prints: {why}")
     return seconds
 
 
@@ -177,6 +226,10 @@ def run_file(path: Path) -> tuple[int, int, list[str]]:
         where = Path(tmp)
         (where / "examples").symlink_to(ROOT / "examples")
         for block, code in plan:
+            check_comments(name, block)
+            if block.shown is not None and code != block.code:
+                raise SystemExit(f"readme_blocks: the block at {name} line {block.line} shows "
+                                 "its output but is skipped or substituted: run it as written")
             if code is None:
                 lines.append(f"skip  {block.language:6} {name}:{block.line}")
                 skipped += 1
@@ -194,7 +247,13 @@ def main() -> int:
     parser.add_argument("--list", action="store_true", help="print the substitutions")
     parser.add_argument("--jobs", type=int, default=1,
                         help="files run at once (their blocks stay in order)")
+    parser.add_argument("--doctest", action="store_true",
+                        help="run the >>> examples read from stdin (used by the blocks run)")
     args = parser.parse_args()
+    if args.doctest:
+        failures, report = run_doctest(sys.stdin.read(), "block")
+        sys.stdout.write(report)
+        return 1 if failures else 0
     if args.list:
         for sub in SUBSTITUTIONS:
             print(f"- {sub.old!r} -> {'(skipped)' if sub.new is None else repr(sub.new)}\n"

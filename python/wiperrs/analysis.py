@@ -172,6 +172,14 @@ class Peak:
     prominence: float
     index: int
 
+    def __repr__(self) -> str:
+        return (f"<wiperrs.analysis.Peak: {self.frequency:.4g} Hz, amplitude "
+                f"{self.amplitude:.4g}, prominence {self.prominence:.4g}, bin {self.index}>")
+
+
+#: Peaks a spectrum's summary lists (most prominent first).
+SUMMARY_PEAKS = 3
+
 
 @dataclass(frozen=True, eq=False)
 class Spectrum:
@@ -235,6 +243,38 @@ class Spectrum:
     def dominant_frequency(self) -> float:
         """The frequency of the highest peak of :attr:`amplitude` [Hz] (NaN if it has none)."""
         return dominant_frequency(self)
+
+    def _summary_rows(self) -> list[tuple[str, str]]:
+        """The summary's rows: the grid, then the most prominent peaks."""
+        peaks = find_peaks(self, n=SUMMARY_PEAKS)
+        shown = ", ".join(f"{p.frequency:.4g} Hz" for p in peaks) or "none"
+        return [
+            ("frequency (Hz)", f"0 to {self.nyquist:.4g}, bins {self.bin_width:.4g} apart, "
+                               f"resolution {self.resolution:.4g}"),
+            ("record", f"{self.samples} samples at {self.sample_rate:.4g} Hz, {self.window} "
+                       f"window, {self.detrend} detrend"),
+            ("largest peaks", shown),
+        ]
+
+    def __repr__(self) -> str:
+        from ._common import present
+
+        header = (f"<wiperrs.analysis.Spectrum: {self.frequency.size} bins × {self.nodes} "
+                  f"node{'s' if self.nodes != 1 else ''}>")
+        return present.block(header, self._summary_rows())
+
+    def _repr_html_(self) -> str:
+        """The summary as a table, with the peaks' frequency, amplitude and prominence."""
+        from html import escape
+
+        rows = "".join(f"<tr><th>{escape(k)}</th><td>{escape(val)}</td></tr>"
+                       for k, val in self._summary_rows()[:2])
+        peaks = "".join(f"<tr><td>{p.frequency:.4g}</td><td>{p.amplitude:.4g}</td>"
+                        f"<td>{p.prominence:.4g}</td></tr>"
+                        for p in find_peaks(self, n=SUMMARY_PEAKS))
+        return (f"<p><b>wiperrs.analysis.Spectrum</b>: {self.frequency.size} bins × "
+                f"{self.nodes} nodes</p><table>{rows}</table><table><tr><th>peak (Hz)</th>"
+                f"<th>amplitude</th><th>prominence</th></tr>{peaks}</table>")
 
     def _band_top(self) -> float:
         """Where the whole-blade spectrum stays below 1 % of its peak for good, times 1.5

@@ -95,9 +95,12 @@ KEY_DOCS: dict[str, str] = {
     "blade.connector_length": "length of the arm connector, centred on the attachment (m)",
     "blade.connector_stiffness_factor": "EI multiplier over the connector (>= 1)",
     "blade.foundation_stiffness": "Winkler stiffness of the rubber lip k_f (N/m^2)",
+    # The recipe's point from wiperrs.reference, so the comment follows the values.
     "blade.precurvature": ('unloaded blade curvature (1/m): "design" (the reference recipe: '
-                           "near-uniform pressure at 15 N\non a 0.5 1/m screen, plus end "
-                           "pressure), a number, or one number per node"),
+                           f"uniform pressure at {reference.NOMINAL_LOAD:g} N\non a "
+                           f"{reference.NOMINAL_CURVATURE:g} 1/m screen, attachment "
+                           f"{reference.NOMINAL_ATTACHMENT:g}, no end bias), a number, or one "
+                           "number per node"),
     "blade.heel_radius": "distance from the wiper spindle to the heel (m)",
     "screen": ("The screen along the blade line: curvature = a number or one per node (1/m, "
                "positive convex),\nor heights = one per node (m, positive towards the blade)."),

@@ -27,6 +27,7 @@ import numpy as np
 
 from . import _core, analysis
 from ._common import checks
+from ._common.progress import bar as progress_bar
 from .contact import measures
 from .contact.solve import check_resolution, core_ei
 from .design import RUN_KEYS, Design, unknown_parameter
@@ -533,7 +534,6 @@ def sweep(
     """
     base = with_body(base, body)
     import pandas as pd
-    from tqdm.auto import tqdm
 
     if not isinstance(base, Design):
         raise InputError(f"base must be a wiperrs.Design, got {type(base).__name__}")
@@ -544,7 +544,7 @@ def sweep(
         raise InputError(f"executor must be a concurrent.futures.Executor (or None), got "
                          f"{type(executor).__name__}")
     overrides = _expand(base, grid, designs)
-    with tqdm(total=len(overrides), desc="sweep", unit="design", disable=not show) as bar:
+    with progress_bar(show, total=len(overrides), desc="sweep", unit="design") as bar:
         if executor is None:
             rows = _run_local(base, overrides, wanted, threads, bar)
         else:

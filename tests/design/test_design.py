@@ -271,3 +271,19 @@ def test_run_passes_options_and_errors_through() -> None:
         run(_small().with_overrides({"dt": 1e-3, "sample_rate": 1000.0}))
     with pytest.raises(InputError, match=r"design must be a wiperrs\.Design"):
         run("design.toml")  # type: ignore[arg-type]
+
+
+def test_the_init_files_precurvature_comment_states_the_recipes_true_point(
+        tmp_path: Path) -> None:
+    from wiperrs import reference
+
+    text = Design.reference().to_toml(tmp_path / "d.toml").read_text()
+    point = (f"uniform pressure at {reference.NOMINAL_LOAD:g} N\n# on a "
+             f"{reference.NOMINAL_CURVATURE:g} 1/m screen, attachment "
+             f"{reference.NOMINAL_ATTACHMENT:g}, no end bias")
+    assert point in text
+    # ... and it is true: the reference blade presses uniformly there.
+    c = wiperrs.solve_contact(wiperrs.Blade.reference(),
+                              wiperrs.Screen.arc(reference.NOMINAL_CURVATURE),
+                              reference.NOMINAL_LOAD, reference.NOMINAL_ATTACHMENT)
+    assert np.std(c.pressure) < 1e-5 * np.mean(c.pressure)

@@ -26,7 +26,15 @@ def test_contact_repr_has_the_key_figures(result: wiperrs.RunResult) -> None:
     assert text.startswith(f"<wiperrs.Contact: {b.n_nodes} nodes on {b.length:.4g} m, load "
                            f"{c.load:.4g} N")
     assert f"heel {c.heel_force:.4g}" in text and f"tip {c.tip_force:.4g}" in text
-    assert "force (N)" in text and "pressure (N/m)" in text
+    assert "pressure (N/m)" in text
+    # Each number says what it is: region sums, a nodal maximum, point pressures.
+    assert f"regions' force (N)  heel {c.heel_force:.4g}, middle {c.centre_force:.4g}, tip " \
+           f"{c.tip_force:.4g} (each on 10 % of the length)" in text
+    peak = int(c.force.argmax())
+    assert f"nodal force (N)     largest {c.force[peak]:.4g} at node {peak}, total " \
+           f"{c.force.sum():.4g}" in text
+    assert f"pressure (N/m)      heel {c.heel_pressure:.4g}, centre {c.centre_pressure:.4g}, " \
+           f"tip {c.tip_pressure:.4g}; " in text
     n_in = int(c.in_contact.sum())
     assert f"{n_in} of {b.n_nodes} nodes ({100 * n_in / b.n_nodes:.0f} %)" in text
     assert f"curvature {result.design.screen.curvature:.4g} 1/m" in text
@@ -39,7 +47,7 @@ def test_contact_set_repr(result: wiperrs.RunResult) -> None:
     assert len(text) < MAX_REPR
     assert text.startswith(f"<wiperrs.ContactSet: 3 screens × {many.blade.n_nodes} nodes")
     lo, hi = many.force[:, 0].min(), many.force[:, 0].max()
-    assert f"heel force (N)    {lo:.4g} to {hi:.4g}" in text
+    assert f"heel node's force (N)    {lo:.4g} to {hi:.4g}" in text
 
 
 def test_simulation_and_energy_reprs(result: wiperrs.RunResult) -> None:
@@ -79,3 +87,21 @@ def test_run_result_repr_nests_its_parts(result: wiperrs.RunResult) -> None:
                      f"{d.attachment:.4g}, screen curvature {d.screen.curvature:.4g} 1/m, "
                      f"omega {d.omega:.4g} rad/s, 0.05 s>")
     assert "\n  <wiperrs.Contact:" in text and "\n  <wiperrs.Simulation:" in text
+
+
+def test_spectrum_and_peak_summaries_are_short_and_name_their_units(
+        result: wiperrs.RunResult) -> None:
+    sim = result.simulation
+    spec = wiperrs.analysis.spectrum(sim.x, sample_rate=sim.sample_rate)
+    text = repr(spec)
+    assert len(text) < 400 and "[" not in text  # no array
+    assert text.startswith(f"<wiperrs.analysis.Spectrum: {spec.frequency.size} bins × "
+                           f"{spec.nodes} nodes>")
+    peaks = spec.peaks(n=3)
+    assert f"largest peaks   {', '.join(f'{p.frequency:.4g} Hz' for p in peaks)}" in text
+    assert f"resolution {spec.resolution:.4g}" in text
+    p = peaks[0]
+    assert repr(p) == (f"<wiperrs.analysis.Peak: {p.frequency:.4g} Hz, amplitude "
+                       f"{p.amplitude:.4g}, prominence {p.prominence:.4g}, bin {p.index}>")
+    html = spec._repr_html_()
+    assert html.count("<tr>") == 2 + 1 + len(peaks) and f"<td>{p.frequency:.4g}</td>" in html

@@ -116,6 +116,19 @@ def test_arc_contact_to_xarray_and_summaries(mem: WipeRun) -> None:
     assert "Hz" in repr(mem.spectrum)
 
 
+def test_the_run_summary_names_the_peak_above_the_wipe_and_its_band() -> None:
+    mem = simulate_wipe(None, SURFACE, PATTERN, 2.6, progress=False)  # 1024-sample segments
+    sp = mem.spectrum
+    assert sp is not None
+    # The wipe's own motion fills the lowest bins; the summary searches above it, and says so.
+    f_min = max(5 * PATTERN.frequency, 2 * sp.frequency[1])
+    peak = sp.peak_in(f_min)
+    assert peak >= f_min and peak != sp.peak_frequency
+    assert (f"spectrum peak {peak:.4g} Hz in {f_min:.3g} to {sp.frequency[-1]:.4g} Hz (above 5 "
+            f"x the wipe frequency; {sp.segments} segments)") in repr(mem)
+    assert math.isnan(sp.peak_in(1e6))
+
+
 def test_the_core_stepper_keeps_its_state_across_chunks() -> None:
     from wiperrs import _core
     from wiperrs.wipe import run as wr

@@ -12,6 +12,7 @@ import numpy as np
 
 from .. import _core
 from .._common import checks
+from .._common.progress import bar as progress_bar
 from ..dynamics.body import OWN_BODY, Body, DesignBody, with_body
 from ..errors import InputError, WiperrsError
 
@@ -175,9 +176,7 @@ def map(base: Design, grid: Mapping[str, Sequence[Any]], *, modes: int = 6,
 def _progress(progress: bool, total: int) -> Any:
     if not isinstance(progress, bool):
         raise InputError(f"progress must be True or False, got {progress!r}")
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, desc="stability map", unit="design", disable=not progress)
+    return progress_bar(progress, total=total, desc="stability map", unit="design")
 
 
 def plot_map(df: pd.DataFrame, x: str, y: str, ax: Axes | None = None) -> Axes:

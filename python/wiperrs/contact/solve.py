@@ -150,12 +150,20 @@ class Contact:
                   f"load {present.num(self.load)} N at s = "
                   f"{present.num(self.attachment_position)} m (attachment "
                   f"{present.num(self.attachment)})>")
+        share = f"{100 * measures.END_FRACTION:g} %"
+        peak = int(np.argmax(self.force))
         return present.block(header, [
-            ("force (N)", f"heel {present.num(self.heel_force)}, centre "
-                          f"{present.num(self.centre_force)}, tip {present.num(self.tip_force)}, "
-                          f"max {present.num(self.force.max())}, sum "
-                          f"{present.num(self.force.sum())}"),
-            ("pressure (N/m)", present.span(self.pressure)),
+            # Region sums and nodal values are different quantities: one row each, named.
+            ("regions' force (N)", f"heel {present.num(self.heel_force)}, middle "
+                                   f"{present.num(self.centre_force)}, tip "
+                                   f"{present.num(self.tip_force)} (each on {share} of the "
+                                   "length)"),
+            ("nodal force (N)", f"largest {present.num(self.force[peak])} at node {peak}, "
+                                f"total {present.num(self.force.sum())}"),
+            ("pressure (N/m)", f"heel {present.num(self.heel_pressure)}, centre "
+                               f"{present.num(self.centre_pressure)}, tip "
+                               f"{present.num(self.tip_pressure)}; "
+                               f"{present.span(self.pressure)} along the blade"),
             ("deflection (m)", present.span(self.deflection)),
             ("in contact", f"{n_in} of {b.n_nodes} nodes ({100 * self.contact_fraction:.0f} %)"),
             ("screen", present.screen_text(self.screen)),
@@ -449,9 +457,10 @@ class ContactSet:
                   f"{present.num(b.length)} m, load {present.num(self.load)} N at attachment "
                   f"{present.num(self.attachment)}>")
         return present.block(header, [
-            ("heel force (N)", present.span(self.force[:, 0])),
-            ("tip force (N)", present.span(self.force[:, -1])),
-            ("max force (N)", present.span(self.force.max(axis=1))),
+            # Nodal forces, named as such (Contact.heel_force is a region's sum).
+            ("heel node's force (N)", present.span(self.force[:, 0])),
+            ("tip node's force (N)", present.span(self.force[:, -1])),
+            ("largest nodal force (N)", present.span(self.force.max(axis=1))),
             ("pressure (N/m)", present.span(self.pressure)),
             ("nodes in contact", f"{present.span(n_in)} of {b.n_nodes}"),
             ("iterations", present.span(self.iterations)),

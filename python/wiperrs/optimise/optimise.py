@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .._common.checks import in_range, integer_at_least
+from .._common.progress import bar as progress_bar
 from .._common.types import FloatArray
 from ..contact.solve import Contact, solve_contact_many
 from ..contact.surface import Surface
@@ -396,6 +397,4 @@ class _Run:
 def _progress_bar(progress: bool, total: int) -> Any:
     if not progress:
         return None
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, desc="optimise_blade", unit="it", leave=False)
+    return progress_bar(True, total=total, desc="optimise_blade", unit="it", leave=False)

@@ -141,8 +141,8 @@ class WipeSpectrum:
 
     def __repr__(self) -> str:
         return (f"WipeSpectrum({self.s.size} nodes x {self.frequency.size} frequencies, "
-                f"{self.segments} segments of {self.nperseg} samples, peak "
-                f"{self.peak_frequency:.4g} Hz)")
+                f"{self.segments} segments of {self.nperseg} samples, highest above DC "
+                f"at {self.peak_frequency:.4g} Hz)")
 
     @property
     def peak_frequency(self) -> float:
@@ -151,6 +151,16 @@ class WipeSpectrum:
         if b.size == 0 or not np.any(np.isfinite(b)):
             return math.nan
         return float(self.frequency[1 + int(np.nanargmax(b))])
+
+    def peak_in(self, f_min: float, f_max: float | None = None) -> float:
+        """Frequency of the highest blade-average PSD with ``f_min <= f <= f_max`` (Hz; to
+        the Nyquist frequency by default); NaN when the band holds no finite value."""
+        top = math.inf if f_max is None else f_max
+        band = (self.frequency >= f_min) & (self.frequency <= top)
+        b = np.where(band, self.blade, np.nan)
+        if not np.any(np.isfinite(b)):
+            return math.nan
+        return float(self.frequency[int(np.nanargmax(b))])
 
     @property
     def blade(self) -> FloatArray:
@@ -171,6 +181,9 @@ class WipeSpectrum:
 
 
 Samples = FloatArray | StoredArray
+
+#: A WipeRun's summary searches its spectrum's peak above this many times the wipe frequency.
+SUMMARY_WIPE_HARMONICS = 5
 
 
 @dataclass(frozen=True, eq=False)
@@ -305,9 +318,19 @@ class WipeRun:
         if self.strokes is not None:
             parts.append(f"{len(self.strokes)} strokes")
         if self.spectrum is not None:
-            parts.append(f"spectrum peak {self.spectrum.peak_frequency:.4g} Hz "
-                         f"({self.spectrum.segments} segments)")
+            parts.append(self._spectrum_text(self.spectrum))
         return "WipeRun(" + ", ".join(parts) + ")"
+
+    def _spectrum_text(self, spectrum: WipeSpectrum) -> str:
+        """The spectrum's peak above the wipe's own motion, with the band searched: below it
+        the displacement follows the wipe (its frequency and first harmonics), which would
+        hide the lip's modes."""
+        f_min = max(SUMMARY_WIPE_HARMONICS * self.pattern.frequency,
+                    2 * float(spectrum.frequency[1]) if spectrum.frequency.size > 1 else 0.0)
+        f_top = float(spectrum.frequency[-1]) if spectrum.frequency.size else 0.0
+        return (f"spectrum peak {spectrum.peak_in(f_min):.4g} Hz in {f_min:.3g} to "
+                f"{f_top:.4g} Hz (above {SUMMARY_WIPE_HARMONICS} x the wipe frequency; "
+                f"{spectrum.segments} segments)")
 
     def to_xarray(self) -> Any:
         """The run as an :class:`xarray.Dataset`: ``x``, ``v`` (m, m/s) over ``(time,

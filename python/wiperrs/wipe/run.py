@@ -23,7 +23,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
@@ -42,6 +41,7 @@ from .._common.checks import (
     sample_count,
     steps_per_sample,
 )
+from .._common.progress import bar as progress_bar
 from .._common.types import FloatArray
 from ..cases import NOMINAL_ATTACHMENT, NOMINAL_LOAD
 from ..contact.blade import Blade
@@ -580,12 +580,11 @@ class _Progress:
         self.chunks = math.ceil(plan.total / plan.chunk_rows)
         self.bar = None
         if plan.progress is True:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=round(plan.duration, 6), initial=round(done / plan.fs, 6),
-                            unit="s sim", desc="wipe", dynamic_ncols=True, file=sys.stderr,
-                            bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s "
-                                       "[{elapsed}<{remaining}]")
+            self.bar = progress_bar(True, total=round(plan.duration, 6),
+                                    initial=round(done / plan.fs, 6), unit="s sim", desc="wipe",
+                                    dynamic_ncols=True,
+                                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s "
+                                               "[{elapsed}<{remaining}]")
 
     def saved(self, done: int, rows: int) -> None:
         """Tell that the chunk ending at sample ``done`` (``rows`` long) is saved."""
