@@ -42,6 +42,8 @@ nav:
       - Chatter: api/chatter.md
       - Blade optimisation: api/optimise.md
       - Reference design: api/reference.md
+      - Validity: api/validity.md
+      - The paper's study: api/study.md
       - Named cases: api/cases.md
       - Errors: api/errors.md
       - Command line: api/cli.md

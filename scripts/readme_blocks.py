@@ -128,6 +128,7 @@ class Block:
     code: str
     marked_skip: bool = False
     shown: str | None = None
+    shown_span: tuple[int, int] = (0, 0)  # where the shown output lies in the file's text
 
     @property
     def doctest(self) -> bool:
@@ -146,7 +147,7 @@ def blocks(text: str) -> list[Block]:
             if m.group(1) != "text" or previous is None or previous.shown is not None:
                 raise SystemExit(f"readme_blocks: the output block at line {line} must be a "
                                  "```text block right after a python or bash block")
-            previous.shown = m.group(2)
+            previous.shown, previous.shown_span = m.group(2), m.span(2)
             previous = None
             continue
         previous = None
@@ -193,9 +194,11 @@ def _command(block: Block, code: str) -> tuple[list[str], str | None]:
     return ["bash", "-euo", "pipefail", "-c", code], None
 
 
-def run_block(source: str, block: Block, code: str, where: Path) -> float:
+def run_block(source: str, block: Block, code: str, where: Path,
+              update: dict[tuple[int, int], str] | None = None) -> float:
     """Run one block in ``where`` and check its shown output; returns its seconds; exits
-    on failure."""
+    on failure. With ``update``, a shown output that differs is collected there (its span in
+    the file: the printed text) instead."""
     env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
     command, stdin = _command(block, code)
     start = time.perf_counter()
@@ -209,19 +212,35 @@ def run_block(source: str, block: Block, code: str, where: Path) -> float:
         raise SystemExit(f"readme_blocks: the {block.language} block at {source} line "
                          f"{block.line} failed (exit {proc.returncode})")
     if block.shown is not None and (why := mismatch(block.shown, proc.stdout)) is not None:
+        if update is not None:
+            update[block.shown_span] = proc.stdout.rstrip() + "\n"
+            return seconds
         raise SystemExit(f"readme_blocks: the output shown after the block at {source} line "
                          f"{block.line} is not what it prints: {why}")
     return seconds
 
 
-def run_file(path: Path) -> tuple[int, int, list[str]]:
-    """Run one file's blocks; returns (ran, skipped, report lines)."""
+def rewrite(path: Path, text: str, update: dict[tuple[int, int], str]) -> None:
+    """Put the printed outputs in place of the shown ones that differ in ``text``, the file
+    as its blocks were read (refused if it changed since: the spans would be wrong)."""
+    if path.read_text(encoding="utf-8") != text:
+        raise SystemExit(f"readme_blocks: {path} changed during the run: not updated")
+    for (start, end), printed in sorted(update.items(), reverse=True):
+        text = text[:start] + printed + text[end:]
+    path.write_text(text, encoding="utf-8")
+
+
+def run_file(path: Path, update: bool = False) -> tuple[int, int, list[str]]:
+    """Run one file's blocks; returns (ran, skipped, report lines). ``update``: rewrite the
+    shown outputs that differ from the printed ones (``--update``), instead of failing."""
     table = SUBSTITUTIONS if path.resolve() == (ROOT / "README.md").resolve() else ()
-    plan = substitute(blocks(path.read_text(encoding="utf-8")), table)
+    text = path.read_text(encoding="utf-8")
+    plan = substitute(blocks(text), table)
     name = str(path.resolve().relative_to(ROOT)) if path.resolve().is_relative_to(ROOT) \
         else str(path)
     ran = skipped = 0
     lines = []
+    changes: dict[tuple[int, int], str] = {}
     with tempfile.TemporaryDirectory(prefix="wiperrs-blocks-") as tmp:
         where = Path(tmp)
         (where / "examples").symlink_to(ROOT / "examples")
@@ -234,9 +253,12 @@ def run_file(path: Path) -> tuple[int, int, list[str]]:
                 lines.append(f"skip  {block.language:6} {name}:{block.line}")
                 skipped += 1
                 continue
-            seconds = run_block(name, block, code, where)
+            seconds = run_block(name, block, code, where, changes if update else None)
             lines.append(f"ok    {block.language:6} {name}:{block.line} ({seconds:.1f} s)")
             ran += 1
+    if changes:
+        rewrite(path, text, changes)
+        lines.append(f"updated {len(changes)} shown output(s) of {name}")
     return ran, skipped, lines
 
 
@@ -247,6 +269,9 @@ def main() -> int:
     parser.add_argument("--list", action="store_true", help="print the substitutions")
     parser.add_argument("--jobs", type=int, default=1,
                         help="files run at once (their blocks stay in order)")
+    parser.add_argument("--update", action="store_true",
+                        help="rewrite shown outputs that differ with the printed ones "
+                             "(then review the diff)")
     parser.add_argument("--doctest", action="store_true",
                         help="run the >>> examples read from stdin (used by the blocks run)")
     args = parser.parse_args()
@@ -261,7 +286,7 @@ def main() -> int:
         return 0
     ran = skipped = 0
     with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        for r, s, lines in pool.map(run_file, [Path(f) for f in args.files]):
+        for r, s, lines in pool.map(lambda f: run_file(Path(f), args.update), args.files):
             print("\n".join(lines), flush=True)
             ran, skipped = ran + r, skipped + s
     print(f"blocks: {ran} passed, 0 failed, {skipped} skipped")

@@ -105,3 +105,12 @@ def test_spectrum_and_peak_summaries_are_short_and_name_their_units(
                        f"{p.amplitude:.4g}, prominence {p.prominence:.4g}, bin {p.index}>")
     html = spec._repr_html_()
     assert html.count("<tr>") == 2 + 1 + len(peaks) and f"<td>{p.frequency:.4g}</td>" in html
+
+
+def test_a_body_is_summarised_with_units_not_its_dataclass_repr() -> None:
+    design = wiperrs.Design.reference().replace("t_end", 0.002)
+    text = repr(wiperrs.run(design).simulation)
+    b = design.body
+    assert b is not None and "Body(" not in text
+    assert (f"body              mass {b.mass:.4g} kg/m, bending {b.bending_stiffness:.4g} N m², "
+            f"damping {b.damping:.4g} N s/m²; arm {b.support_stiffness:.4g} N/m") in text

@@ -71,6 +71,14 @@ def lip_text(lip: Any) -> str:
             f"{num(lip.coupling_damping)} N s")
 
 
+def body_text(body: Any) -> str:
+    """A blade body and its arm with their units (not the dataclass's 17-digit repr)."""
+    return (f"mass {num(body.mass)} kg/m, bending {num(body.bending_stiffness)} N m², damping "
+            f"{num(body.damping)} N s/m²; arm {num(body.support_stiffness)} N/m, "
+            f"{num(body.support_damping)} N s/m, {num(body.arm_mass)} kg; modes to "
+            f"{num(body.mode_cutoff)} Hz")
+
+
 # --- xarray ----------------------------------------------------------------------------------
 
 

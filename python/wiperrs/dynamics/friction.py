@@ -256,6 +256,10 @@ class ExponentialStribeck(_Law):
 
 #: Any friction law accepted by :func:`wiperrs.simulate`.
 FrictionLaw = Stribeck | Coulomb | ExponentialStribeck
+"""Any friction law accepted by :func:`wiperrs.simulate`, :class:`wiperrs.Design` and
+:mod:`wiperrs.chatter`: :class:`Stribeck` (Makkar's smooth law, the paper's),
+:class:`Coulomb` (regularised) or :class:`ExponentialStribeck`. Each gives ``mu(slip)`` and
+its slope; a design file names it with ``[friction] law = ...``."""
 
 #: The friction laws by their name in a design file (``[friction] law = ...``).
 LAWS: dict[str, type[Stribeck] | type[Coulomb] | type[ExponentialStribeck]] = {

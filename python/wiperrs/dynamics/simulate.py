@@ -282,7 +282,7 @@ class Simulation:
             ("omega (rad/s)", _omega_text(self.omega)),
             ("lip", present.lip_text(self.lip)),
             ("body", "none (the paper's chain)" if self.body is None else
-             f"{self.body!r}, held over s = {present.num(self.support[0])} to "  # type: ignore[index]
+             f"{present.body_text(self.body)}, held over s = {present.num(self.support[0])} to "  # type: ignore[index]
              f"{present.num(self.support[1])} m, {self.body_modes} modes kept"),  # type: ignore[index]
             ("friction", repr(self.friction)),
             ("steps", steps),

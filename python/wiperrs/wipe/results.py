@@ -346,6 +346,27 @@ class WipeRun:
 
         return run_dataset(self)
 
+    def to_netcdf(self, path: str | os.PathLike[str]) -> Path:
+        """Write the run to a netCDF-4 file (through h5netcdf), chunked along time (1000
+        samples) and gzip-compressed; returns the path.
+
+        The dataset is :meth:`to_xarray`'s, with units on every variable and as attributes
+        the run's definition (``config``, JSON), its blade, lip, friction and run values as
+        TOML tables (``design_toml``) and its validity warnings (``warnings``, a JSON
+        list). From a store it streams, chunk by chunk: the run is never in memory whole.
+        Any netCDF reader opens it (``xarray.open_dataset(path)``), wiperrs not needed."""
+        from .export import to_netcdf
+
+        return to_netcdf(self, path)
+
+    def to_zarr(self, path: str | os.PathLike[str]) -> Path:
+        """Write the run to a Zarr store (a folder), chunked along time and compressed,
+        streaming as :meth:`to_netcdf` does, with the same attributes; returns the path.
+        Needs ``zarr`` (``pip install 'wiperrs[zarr]'``)."""
+        from .export import to_zarr
+
+        return to_zarr(self, path)
+
     @property
     def reversals(self) -> FloatArray:
         """Reversal times (s) within the run."""
