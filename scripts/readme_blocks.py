@@ -213,11 +213,21 @@ def run_block(source: str, block: Block, code: str, where: Path,
                          f"{block.line} failed (exit {proc.returncode})")
     if block.shown is not None and (why := mismatch(block.shown, proc.stdout)) is not None:
         if update is not None:
-            update[block.shown_span] = proc.stdout.rstrip() + "\n"
+            update[block.shown_span] = keep_ellipses(block.shown, proc.stdout)
             return seconds
         raise SystemExit(f"readme_blocks: the output shown after the block at {source} line "
                          f"{block.line} is not what it prints: {why}")
     return seconds
+
+
+def keep_ellipses(shown: str, printed: str) -> str:
+    """The printed text, but where a shown line with ``...`` still matches its printed line
+    (a machine's ISA, a timing) the shown line stays, so ``--update`` keeps it general."""
+    old, new = shown.rstrip("\n").splitlines(), printed.rstrip().splitlines()
+    if len(old) == len(new):
+        new = [o if "..." in o and mismatch(o, n) is None else n
+               for o, n in zip(old, new, strict=True)]
+    return "\n".join(new) + "\n"
 
 
 def rewrite(path: Path, text: str, update: dict[tuple[int, int], str]) -> None:

@@ -27,7 +27,7 @@ NUMBER = r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?"
 _NUMBER = re.compile(NUMBER)
 _TOKENS = re.compile(rf"(\.\.\.|(?<![\w.]){NUMBER}(?![\w]))")
 #: A value stated in a comment: a number or a boolean as a word of its own.
-_VALUE = re.compile(rf"(?<![\w.]){NUMBER}(?![\w/])|\b(?:True|False)\b")
+_VALUE = re.compile(rf"(?<![\w.\-]){NUMBER}(?![\w/])|\b(?:True|False)\b")
 
 
 def normalise(text: str) -> str:

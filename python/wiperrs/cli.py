@@ -535,6 +535,11 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     if len(best.cases) > 12:
         lines.append(f"  ... and {len(best.cases) - 12} more cases")
     lines.append(f"  wrote {', '.join(str(p) for p in files)}")
+    if (best.objective_name == "uniform-friction" and "attachment" not in best.variables
+            and "returning the base" in best.message):
+        # The plain default returns the base blade: say which command gets further.
+        lines.append("  hint: uniform friction needs the attachment to move: "
+                     "--vary precurvature,attachment")
     _emit(args, summary, lines)
     return 0 if best.converged else EXIT_FAILED
 

@@ -50,3 +50,15 @@ def test_optimise_bad_input(capsys: pytest.CaptureFixture[str], argv: list[str],
     assert main(["optimise", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("wiperrs: error: ") and words in err
+
+
+def test_the_default_that_returns_the_base_says_what_to_vary(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    main(["optimise", "--out", "best.toml"])
+    out = capsys.readouterr().out
+    assert "vary precurvature:" in out and "returning the base" in out
+    assert "hint: uniform friction needs the attachment to move: --vary " \
+           "precurvature,attachment" in out
+    assert main(["optimise", "--vary", "precurvature,attachment", "--out", "best.toml"]) == 0
+    out = capsys.readouterr().out
+    assert "hint" not in out and "returning the base" not in out

@@ -47,7 +47,7 @@ def test_doctest_blocks_use_the_same_rule() -> None:
 
 def test_a_value_in_a_comment_is_found_where_nothing_checks_it() -> None:
     code = ("import math\nx = math.pi  # 3.14 (an input: fine)\nprint(x)  # 3.14\n"
-            "x * 2  # 6.28 rad\nprint(x)  # the angle (rad), 1/s\n")
+            "x * 2  # 6.28 rad\nprint(x)  # the angle (rad), 1/s, netCDF-4\n")
     assert unchecked_comments(code) == [(3, "3.14"), (4, "6.28 rad")]
 
 
@@ -67,3 +67,10 @@ def test_a_page_passes_with_its_true_output_and_fails_with_a_false_one(tmp_path:
     assert commented.returncode != 0 and "states a value nothing checks" in commented.stderr
     doctest = _run(tmp_path, "```python\n>>> 2 * 154\n616\n```\n")
     assert doctest.returncode != 0
+
+
+def test_update_keeps_a_shown_ellipsis_that_still_matches() -> None:
+    from readme_blocks import keep_ellipses
+
+    assert keep_ellipses("a 1\nisa ...\n", "a 2\nisa avx2\n") == "a 2\nisa ...\n"
+    assert keep_ellipses("a 1\n", "a 2\nb 3\n") == "a 2\nb 3\n"

@@ -95,10 +95,38 @@ def test_the_single_node_has_one_frequency(
     assert isinstance(f, list) and f[0] == pytest.approx(lip.node_frequency, rel=0.03)
 
 
+#: Per saved figure of the demo: its texts that reach outside the canvas (cut off).
+CUT_TEXTS: dict[str, list[str]] = {}
+
+
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, study.DemoResult]:
+    from matplotlib.figure import Figure
+
+    from wiperrs._common.style import texts_outside
+
     out = tmp_path_factory.mktemp("demo")
-    return out, study.run_demo(out, quick=True)
+    save = Figure.savefig
+
+    def checked(fig: Figure, fname: object, *args: object, **kwargs: object) -> None:
+        CUT_TEXTS[Path(str(fname)).name] = texts_outside(fig)  # as drawn, at its own size
+        save(fig, fname, *args, **kwargs)  # type: ignore[arg-type]
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(Figure, "savefig", checked)
+        return out, study.run_demo(out, quick=True)
+
+
+def test_no_demo_figure_cuts_off_a_text(demo: tuple[Path, study.DemoResult]) -> None:
+    out, result = demo
+    pngs = {p.name for p in result.files if p.suffix == ".png"}
+    assert pngs and pngs <= set(CUT_TEXTS)
+    assert {name: cut for name, cut in CUT_TEXTS.items() if cut} == {}
+    # The report gives each figure a caption saying what to look for.
+    report = (out / "report.md").read_text()
+    for name in pngs:
+        line = next(x for x in report.splitlines() if x.startswith(f"- [{name}]"))
+        assert len(line) > len(name) * 2 + 30, line
 
 
 def test_demo_writes_its_figures_report_and_strict_json(
@@ -130,6 +158,10 @@ def test_report_gives_each_verdict_its_numbers_and_robustness(
     for v in reference.TABLE:
         assert f"`{v.name}`" in report
     assert "## Where the findings hold" in report and "## Validity" in report
+    # A quick run says so at the top, and what it shortened.
+    head = report.splitlines()[2]
+    assert head.startswith("> **A quick run** (`wiperrs demo --quick`): speed steps of 0.6 s "
+                           "instead of 2 s") and "25 wipe angles" in head, head
 
 
 def test_cli_demo_quick_end_to_end(tmp_path: Path) -> None:

@@ -22,8 +22,9 @@ PATTERN = WipePattern(math.radians(90.0), 60.0)
 @pytest.fixture(scope="module")
 def stored(tmp_path_factory: pytest.TempPathFactory) -> WipeRun:
     path = tmp_path_factory.mktemp("export") / "run.wipe"
+    # 0.7 s chunks: the stored strokes come in uneven chunks too (zarr needs even ones).
     return simulate_wipe(None, Surface.reference(), PATTERN, 2.2, store=path, progress=False,
-                         chunk=0.3)
+                         chunk=0.7)
 
 
 def test_the_export_dataset_is_lazy_and_uniformly_chunked(stored: WipeRun) -> None:

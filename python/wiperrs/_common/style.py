@@ -11,10 +11,15 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 #: Colours of the three cases of a factor (low / nominal / high, heel- / central / tip-biased),
-#: and of the extra lines (single node, uniform load, uniform friction, optimised).
-CASE_COLOURS = ("#1f77b4", "#2ca02c", "#d62728")
-EXTRA_COLOURS = {"single": "#9467bd", "uniform load": "#ff7f0e", "uniform friction": "#17becf",
-                 "optimised": "#8c564b", "reference": "#2ca02c"}
+#: and of the extra lines (single node, uniform load, uniform friction, optimised): the
+#: Okabe–Ito palette, told apart with every common colour-vision deficiency (no red/green).
+CASE_COLOURS = ("#0072B2", "#009E73", "#D55E00")
+EXTRA_COLOURS = {"single": "#CC79A7", "uniform load": "#E69F00", "uniform friction": "#56B4E9",
+                 "optimised": "#000000", "reference": "#009E73"}
+#: Two-colour map of a verdict grid: blue where a finding holds, orange where it does not.
+VERDICT_COLOURS = ("#E69F00", "#0072B2")
+#: Line styles that keep coinciding curves visible (each drawn over the previous one).
+STYLES = ("-", "--", ":")
 #: Width of a one-panel figure and of a two-panel one (inches), and the resolution.
 WIDTH, WIDE, DPI = 7.0, 10.0, 130
 
@@ -43,6 +48,48 @@ def connector_band(ax: Axes, centre: float, length: float, *, colour: str = "0.8
     if length > 0:
         ax.axvspan(centre - length / 2, centre + length / 2, color=colour, zorder=0, lw=0,
                    label=label)
+
+
+def verdict_map() -> Any:
+    """The colour map of :data:`VERDICT_COLOURS` (0: does not hold, 1: holds)."""
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap(list(VERDICT_COLOURS))
+
+
+def coincide(curves: list[Any], rtol: float = 0.01) -> bool:
+    """Whether the curves agree within ``rtol`` of the largest value (then a figure says so)."""
+    import numpy as np
+
+    arrays = [np.asarray(c, dtype=float) for c in curves]
+    scale = max(float(np.max(np.abs(a))) for a in arrays) or 1.0
+    return all(float(np.max(np.abs(a - arrays[0]))) <= rtol * scale for a in arrays[1:])
+
+
+def texts_outside(fig: Figure) -> list[str]:
+    """The drawn texts of a figure (titles, axis and tick labels, annotations, legends) that
+    reach outside its canvas: cut off in the saved picture."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    box = fig.bbox
+    texts: list[Any] = [*fig.texts, *(leg for leg in fig.legends)]
+    if fig._suptitle is not None:
+        texts.append(fig._suptitle)
+    for ax in fig.axes:
+        texts += [ax.title, ax.xaxis.label, ax.yaxis.label, *ax.texts,
+                  *ax.get_xticklabels(), *ax.get_yticklabels()]
+        if ax.get_legend() is not None:
+            texts.append(ax.get_legend())
+    out = []
+    for t in texts:
+        label = t.get_text() if hasattr(t, "get_text") else "legend"
+        if not t.get_visible() or not str(label).strip():
+            continue
+        ext = t.get_window_extent(renderer)
+        if (ext.x0 < box.x0 - 1 or ext.y0 < box.y0 - 1 or ext.x1 > box.x1 + 1
+                or ext.y1 > box.y1 + 1):
+            out.append(str(label))
+    return out
 
 
 def legend_outside(ax: Axes, **kwargs: Any) -> None:

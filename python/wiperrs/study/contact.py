@@ -211,15 +211,15 @@ def _side_minimum(c: Contact, side: str) -> float:
 
 def finding_5(st: ContactStudy) -> Finding:
     heel_b, central, tip_b = st.by_attachment
-    ends = {"heel_pressure_N_per_m": [c.heel_pressure for c in st.by_attachment],
-            "tip_pressure_N_per_m": [c.tip_pressure for c in st.by_attachment]}
-    minima = {"heel_side_minimum_N_per_m": [_side_minimum(c, "heel") for c in st.by_attachment],
-              "tip_side_minimum_N_per_m": [_side_minimum(c, "tip") for c in st.by_attachment]}
+    ends = {"heel_pressure_N_per_m_by_attachment": [c.heel_pressure for c in st.by_attachment],
+            "tip_pressure_N_per_m_by_attachment": [c.tip_pressure for c in st.by_attachment]}
+    heel_min = [_side_minimum(c, "heel") for c in st.by_attachment]
+    tip_min = [_side_minimum(c, "tip") for c in st.by_attachment]
+    minima = {"heel_side_minimum_N_per_m_by_attachment": heel_min,
+              "tip_side_minimum_N_per_m_by_attachment": tip_min}
     raised = (heel_b.heel_pressure > central.heel_pressure
               and tip_b.tip_pressure > central.tip_pressure)
-    minima_up = (minima["heel_side_minimum_N_per_m"][0] > minima["heel_side_minimum_N_per_m"][1]
-                 and minima["tip_side_minimum_N_per_m"][2]
-                 > minima["tip_side_minimum_N_per_m"][1])
+    minima_up = heel_min[0] > heel_min[1] and tip_min[2] > tip_min[1]
     lifted = [1.0 - c.contact_fraction for c in st.by_attachment]
     return Finding(5, STATEMENTS[5], (
         Check("the contact force at the heel and tip increases as the attachment moves closer "
@@ -244,9 +244,9 @@ def contact_results(study: ContactStudy) -> dict[str, Any]:
     def row(c: Contact) -> dict[str, Any]:
         return {"curvature_per_m": float(np.mean(np.asarray(c.screen.curvature))),
                 "load_N": c.load, "attachment": c.attachment,
-                "heel_pressure_N_per_m": c.heel_pressure,
+                "heel_pressure_N_per_m_by_attachment": c.heel_pressure,
                 "centre_pressure_N_per_m": c.centre_pressure,
-                "tip_pressure_N_per_m": c.tip_pressure,
+                "tip_pressure_N_per_m_by_attachment": c.tip_pressure,
                 "contact_fraction": c.contact_fraction, "warnings": list(c.warnings)}
 
     return {"by_curvature": [row(c) for c in study.by_curvature],
@@ -307,13 +307,16 @@ def _attachment_figure(study: ContactStudy) -> Any:
     fig, ax = figure()
     labels = [f"{n} ({a:g} L)" for n, a in zip(cases.ATTACHMENT_NAMES, cases.ATTACHMENTS,
                                                strict=True)]
-    for c, label, colour in zip(study.by_attachment, labels, CASE_COLOURS, strict=True):
-        connector_band(ax, c.attachment_position, c.blade.connector_length, colour=colour,
-                       label=None)
+    for i, (c, label, colour) in enumerate(zip(study.by_attachment, labels, CASE_COLOURS,
+                                               strict=True)):
+        # Each connector as a bar of its case's colour near the bottom: overlapping shades
+        # of three colours blend into one.
+        half = 0.5 * c.blade.connector_length
+        ax.plot([c.attachment_position - half, c.attachment_position + half],
+                [0.03 + 0.035 * i] * 2, transform=ax.get_xaxis_transform(), color=colour,
+                lw=4, solid_capstyle="butt")
         ax.plot(c.s, c.pressure, color=colour, label=label)
-    for p in ax.patches:
-        p.set_alpha(0.12)
-    ax.set_xlabel("position from heel s (m); shaded: each case's connector")
+    ax.set_xlabel("position from heel s (m); bars: each case's connector")
     ax.set_ylabel("lip pressure (N/m)")
     ax.set_xlim(0.0, study.blade.length)
     ax.set_ylim(bottom=0.0)

@@ -16,6 +16,7 @@ from typing import Any
 
 from .._common.json import dumps
 from .._common.style import save
+from . import stability
 from . import wipe as study_wipe
 from .contact import contact_figures, contact_results
 from .dynamics import dynamics_results
@@ -53,6 +54,18 @@ QUICK_WIPE_SECONDS = 2.0
 
 def _quiet(_: str) -> None:
     pass
+
+
+def quick_note() -> list[str]:
+    """The report's first lines after a ``--quick`` run: what it shortened or left out."""
+    speeds, loads = stability.QUICK_MAP
+    full = len(stability.MAP_SPEEDS) * len(stability.MAP_LOADS)
+    return [f"> **A quick run** (`wiperrs demo --quick`): speed steps of {QUICK_SECONDS:g} s "
+            f"instead of {FULL_SECONDS:g} s, {QUICK_WIPE_SECONDS:g} s of whole-cycle wiping "
+            f"instead of {FULL_WIPE_SECONDS:g} s, a stability map of {len(speeds) * len(loads)} "
+            f"designs instead of {full}, and {stability.QUICK_WIPE_ANGLES} wipe angles of "
+            f"linear stability instead of {stability.WIPE_ANGLES}. The variants, findings and "
+            "checks are the same; `wiperrs demo` runs the full study.", ""]
 
 
 def _finding_results(f: Finding) -> dict[str, Any]:
@@ -124,6 +137,7 @@ def run_demo(out: Path | str = "wiperrs-demo", *, quick: bool = False,
     result.files.append(out / "results.json")
     write_report(out / "report.md", findings=result.findings, results=result.results,
                  files=result.files, seconds=result.seconds,
+                 preface=quick_note() if quick else [],
                  sections=[model_section(result.findings, moving, ref.dynamics),
                            scan_section(scans), optimised_section])
     result.files.append(out / "report.md")

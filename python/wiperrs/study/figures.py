@@ -13,7 +13,16 @@ from typing import Any
 import numpy as np
 
 from .. import cases
-from .._common.style import CASE_COLOURS, EXTRA_COLOURS, figure, legend_outside, save
+from .._common.style import (
+    CASE_COLOURS,
+    EXTRA_COLOURS,
+    STYLES,
+    coincide,
+    figure,
+    legend_outside,
+    save,
+    verdict_map,
+)
 from .dynamics import DynamicsStudy
 from .measures import TRANSIENT, Response
 from .robustness import Scan
@@ -44,9 +53,11 @@ def _history_row(axes: Any, responses: tuple[Response, ...], where: str,
     for r, label, colour in zip(responses, labels, CASE_COLOURS, strict=True):
         t, x = r.sim.t, 1e3 * r.sim.x[:, r.node(where)]
         tc, lo, hi = _envelope(t, x)
-        full.fill_between(tc, lo, hi, color=colour, alpha=0.35, lw=0, label=label)
+        full.fill_between(tc, lo, hi, color=colour, alpha=0.35, lw=0)
+        # The band's middle as a line: once the vibration dies out the band has no width.
+        full.plot(tc, 0.5 * (lo + hi), color=colour, lw=0.9, label=label)
         window = t <= ZOOM
-        zoom.plot(t[window], x[window], color=colour, lw=1.0)
+        zoom.plot(t[window], x[window], color=colour, lw=1.0, label=label)
     full.axvline(TRANSIENT, color="0.5", lw=0.6, ls="--")
     full.set_ylabel(f"{where}\n{_REST}", fontsize="small")
     zoom.set_title(f"first {1e3 * ZOOM:g} ms at the {where}", fontsize="small")
@@ -60,10 +71,11 @@ def fig10_histories(st: DynamicsStudy) -> Any:
                        gridspec_kw={"width_ratios": [2.2, 1.0]})
     for row, where in zip(axes, ("heel", "centre", "tip"), strict=True):
         _history_row(row, st.by_curvature, where, labels)
-    axes[-1][0].set_xlabel(f"time (s); band: min to max over {1e3 * ENVELOPE_WINDOW:g} ms, "
-                           f"dashed: end of the start-up ({TRANSIENT:g} s)")
+    axes[-1][0].set_xlabel(f"time (s); band: min to max over {1e3 * ENVELOPE_WINDOW:g} ms, line: "
+                           f"its middle; dashed: end of the start-up ({TRANSIENT:g} s)")
     axes[-1][1].set_xlabel("time (s)")
     axes[0][0].legend(loc="upper right", fontsize="small", ncols=3)
+    axes[0][1].legend(loc="upper right", fontsize="x-small")
     fig.suptitle(f"Lip displacement after a step to {st.design.omega:.3g} rad/s")
     return fig
 
@@ -84,26 +96,40 @@ def fig11_amplitude(st: DynamicsStudy) -> Any:
 
 
 def _spectra(ax: Any, responses: list[Response], labels: list[str],
-             colours: list[str]) -> None:
-    for r, label, colour in zip(responses, labels, colours, strict=True):
+             colours: list[str]) -> bool:
+    """Whole-blade spectra (µm) in distinct line styles; whether they coincide (within 1 %),
+    which the axes then say."""
+    curves = []
+    for i, (r, label, colour) in enumerate(zip(responses, labels, colours, strict=True)):
         f = r.spectrum.frequency
         keep = f <= F_MAX
-        ax.plot(f[keep], 1e3 * r.spectrum.amplitude[keep], color=colour, lw=1.0, label=label)
+        curves.append(1e6 * r.spectrum.amplitude[keep])
+        ax.plot(f[keep], curves[-1], color=colour, lw=1.6 - 0.4 * (i % 3),
+                ls=STYLES[i % len(STYLES)], label=label)
     ax.set_xlim(0.0, F_MAX)
     ax.set_ylim(bottom=0.0)
-    ax.set_ylabel("amplitude (mm)")
+    ax.set_ylabel("amplitude (µm)")
+    same = len(curves) > 1 and coincide(curves)
+    if same:
+        _note(ax, "the curves coincide (within 1 %)")
+    return same
+
+
+def _note(ax: Any, text: str) -> None:
+    ax.text(0.98, 0.62, text, transform=ax.transAxes, ha="right", va="top",
+            fontsize="small", color="0.3")
 
 
 def fig12a_spectra(st: DynamicsStudy) -> Any:
-    """Whole-blade spectra by curvature, one panel each (they overlap on one axis)."""
-    fig, axes = figure(3, 1, height=6.5, sharex=True)
-    for ax, r, n, colour in zip(axes, st.by_curvature, cases.CURVATURE_NAMES, CASE_COLOURS,
-                                strict=True):
-        _spectra(ax, [r], [f"{n} curvature"], [colour])
-        ax.legend(loc="upper right", fontsize="small")
-    axes[-1].set_xlabel(f"frequency (Hz); resolution {st.by_curvature[0].spectrum.resolution:.2g}"
-                        f" Hz, after {TRANSIENT:g} s")
-    fig.suptitle("Whole-blade Fourier decomposition by screen curvature")
+    """Whole-blade spectra by curvature on one axis, in distinct styles (the panel says when
+    they coincide)."""
+    fig, ax = figure()
+    _spectra(ax, list(st.by_curvature), [f"{n} curvature" for n in cases.CURVATURE_NAMES],
+             list(CASE_COLOURS))
+    ax.legend(loc="upper right", fontsize="small")
+    ax.set_xlabel(f"frequency (Hz); resolution {st.by_curvature[0].spectrum.resolution:.2g}"
+                  f" Hz, after {TRANSIENT:g} s")
+    ax.set_title("Whole-blade Fourier decomposition by screen curvature")
     return fig
 
 
@@ -115,7 +141,8 @@ def fig12b_uniform(st: DynamicsStudy) -> Any:
              ["contact distribution (nominal case)", "uniform load", "uniform friction force"],
              [CASE_COLOURS[1], EXTRA_COLOURS["uniform load"], EXTRA_COLOURS["uniform friction"]])
     ax.set_xlabel("frequency (Hz)")
-    ax.set_title("Uniform load and uniform friction against the contact distribution")
+    ax.set_title("Uniform load, uniform friction\nand the contact distribution",
+                 fontsize="medium")
     legend_outside(ax)
     return fig
 
@@ -126,13 +153,15 @@ def fig13_single(st: DynamicsStudy) -> Any:
     chain = st.by_curvature[1]
     c, s = chain.sim, st.single.sim
     window = c.t <= 4 * ZOOM
-    a1.plot(c.t[window], 1e3 * c.x[window, chain.node("centre")], color="0.55", lw=2.2,
-            label="chain, centre node")
-    a1.plot(s.t[window], 1e3 * s.x[window, 0], color=EXTRA_COLOURS["single"], lw=1.0,
-            ls="--", label="single node")
+    chain_x, single_x = 1e3 * c.x[window, chain.node("centre")], 1e3 * s.x[window, 0]
+    a1.plot(c.t[window], chain_x, color="0.55", lw=2.2, label="chain, centre node")
+    a1.plot(s.t[window], single_x, color=EXTRA_COLOURS["single"], lw=1.0, ls="--",
+            label="single node")
     a1.set_xlabel("time (s)")
     a1.set_ylabel(_REST)
     a1.legend(loc="lower right", fontsize="small")
+    if chain_x.shape == single_x.shape and coincide([chain_x, single_x]):
+        _note(a1, "the curves coincide (within 1 %)")
     for r, label, colour, lw in ((chain, "chain, centre node", "0.55", 2.2),
                                  (st.single, "single node", EXTRA_COLOURS["single"], 1.0)):
         f = r.spectrum.frequency
@@ -143,6 +172,7 @@ def fig13_single(st: DynamicsStudy) -> Any:
     a2.set_ylim(bottom=0.0)
     a2.set_xlabel("frequency (Hz)")
     a2.set_ylabel("amplitude at the centre (mm)")
+    a2.legend(loc="upper right", fontsize="small")
     fig.suptitle("Single mass–spring–damper against the 308-node chain, at the centre point")
     return fig
 
@@ -153,6 +183,7 @@ def fig14_attachment(st: DynamicsStudy) -> Any:
     labels = [f"{n} attachment" for n in cases.ATTACHMENT_NAMES]
     _spectra(a1, list(st.by_attachment), labels, list(CASE_COLOURS))
     a1.set_xlabel("frequency (Hz)")
+    a1.legend(loc="upper right", fontsize="small")
     s = st.design.blade.s
     for r, label, colour in zip(st.by_attachment, labels, CASE_COLOURS, strict=True):
         a2.plot(s, 1e3 * r.peak_to_peak, color=colour, label=label)
@@ -175,18 +206,20 @@ def fig17_design_aim(st: DynamicsStudy) -> Any:
             ("uniform load", st.uniform_load, EXTRA_COLOURS["uniform load"]),
             ("uniform friction force", st.uniform_friction, EXTRA_COLOURS["uniform friction"])]
     fig, axes = figure(1, 3, height=3.4, width=12.0)
-    for label, r, colour in rows:
+    for i, (label, r, colour) in enumerate(rows):
         force = np.asarray(r.sim.normal_force)
-        axes[0].plot(d.blade.s, force / w, color=colour, label=label)
-        axes[1].plot(d.blade.s, mu * force / w, color=colour)
-        axes[2].plot(d.blade.s, 1e3 * r.peak_to_peak, color=colour)
+        style = {"color": colour, "ls": STYLES[i], "lw": 2.0 - 0.5 * i, "label": label}
+        axes[0].plot(d.blade.s, force / w, **style)
+        axes[1].plot(d.blade.s, mu * force / w, **style)
+        axes[2].plot(d.blade.s, 1e3 * r.peak_to_peak, **style)
     axes[0].set_ylabel("lip pressure (N/m)")
     axes[1].set_ylabel("steady friction force (N/m)")
     axes[2].set_ylabel(f"peak-to-peak after {TRANSIENT:g} s (mm)")
     for ax in axes:
         ax.set_xlabel("position from heel s (m)")
         ax.set_ylim(bottom=0.0)
-    axes[0].legend(loc="lower center", fontsize="small")
+    for ax in axes:
+        ax.legend(loc="lower center", fontsize="x-small")
     fig.suptitle("Uniform load or uniform friction force: the paper's design aim, simulated")
     return fig
 
@@ -197,14 +230,14 @@ def fig18_robustness(findings: list[Finding]) -> Any:
     grid = np.array([[1.0 if f.holds else 0.0] + [1.0 if f.variants[n] else 0.0 for n in names]
                      for f in findings])
     fig, ax = figure(height=4.2, width=11.0)
-    ax.imshow(grid, cmap="RdYlGn", vmin=-0.3, vmax=1.3, aspect="auto")
+    ax.imshow(grid, cmap=verdict_map(), vmin=0.0, vmax=1.0, aspect="auto")
     ax.set_yticks(range(len(findings)), [f"finding {f.number}" for f in findings])
     ax.set_xticks(range(len(names) + 1), ["reference", *names], rotation=60, ha="right",
                   fontsize="small")
     for i, f in enumerate(findings):
         k, n = f.robustness
         ax.text(len(names) + 0.7, i, f"{k}/{n}", va="center", fontsize="small")
-    ax.set_title("Where each finding holds (green) or not (red): reference and variants")
+    ax.set_title("Where each finding holds (blue) or not (orange): reference and variants")
     return fig
 
 
@@ -232,7 +265,7 @@ def fig19_scans(scans: list[Scan]) -> Any:
         numbers = sorted(next(iter(scan.verdicts.values())))
         grid = np.array([[1.0 if scan.verdicts[v][n] else 0.0 for v in scan.values]
                          for n in numbers])
-        ax.imshow(grid, cmap="RdYlGn", vmin=-0.3, vmax=1.3, aspect="auto")
+        ax.imshow(grid, cmap=verdict_map(), vmin=0.0, vmax=1.0, aspect="auto")
         ax.set_yticks(range(len(numbers)), [f"finding {n}" for n in numbers])
         ax.set_xticks(range(len(scan.values)), [f"{v:.3g}" for v in scan.values],
                       fontsize="small")
@@ -240,5 +273,5 @@ def fig19_scans(scans: list[Scan]) -> Any:
         if ref is not None and ref in scan.values:
             ax.axvline(scan.values.index(ref), color="k", lw=1.2, ls=":")
         ax.set_xlabel(f"{scan.field} ({scan.unit}); dotted: the reference")
-    fig.suptitle("Where the findings hold (green) as the deciding value moves")
+    fig.suptitle("Where the findings hold (blue) or not (orange) as the deciding value moves")
     return fig

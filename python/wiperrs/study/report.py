@@ -7,9 +7,22 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from .. import reference
+from .. import cases, reference
+from .captions import CAPTIONS
 from .robustness import Scan
 from .types import Finding
+
+#: A list of numbers under a key ending so is one per case of that factor: shown with them.
+_CASES = {"_by_curvature": (cases.CURVATURES, "1/m"), "_by_load": (cases.LOADS, "N"),
+          "_by_attachment": (cases.ATTACHMENTS, "L")}
+
+
+def _fmt_numbers(key: str, v: Any) -> str:
+    """A check's number; a per-case list labelled with its cases (``13.19 at 0.46 L, ...``)."""
+    for suffix, (values, unit) in _CASES.items():
+        if key.endswith(suffix) and isinstance(v, (list, tuple)) and len(v) == len(values):
+            return ", ".join(f"{_fmt(x)} at {c:g} {unit}" for x, c in zip(v, values, strict=True))
+    return _fmt(v)
 
 
 def _fmt(v: Any) -> str:
@@ -54,7 +67,7 @@ def _finding(f: Finding) -> list[str]:
         lines.append(f"- **{'holds' if c.holds else 'fails'}** — *{c.clause}*. Measured: "
                      f"{c.measure}. Variants: {held} of {len(per)}.")
         for key, value in c.numbers.items():
-            lines.append(f"  - `{key}`: {_fmt(value)}")
+            lines.append(f"  - `{key}`: {_fmt_numbers(key, value)}")
         fails = [name for name, ok in per.items() if ok != c.holds]
         if fails:
             lines.append(f"  - differs from the reference on: {', '.join(fails)}")
@@ -81,7 +94,7 @@ def scan_section(scans: list[Scan]) -> list[str]:
                      + f" ({scan.field}, {scan.unit}) |")
         lines.append("|---|" + "---|" * len(scan.values))
         for n in numbers:
-            marks = " | ".join("holds" if scan.verdicts[v][n] else "-" for v in scan.values)
+            marks = " | ".join("holds" if scan.verdicts[v][n] else "no" for v in scan.values)
             lines.append(f"| {n} | {marks} |")
         lines.append("")
     return lines
@@ -111,9 +124,12 @@ def _warnings(results: dict[str, Any]) -> list[str]:
 
 
 def write_report(path: Path, *, findings: list[Finding], results: dict[str, Any],
-                 files: list[Path], seconds: float, sections: list[list[str]]) -> None:
-    """Write ``report.md``; ``sections`` are extra parts (stability, wipe, optimised blade)."""
+                 files: list[Path], seconds: float, sections: list[list[str]],
+                 preface: list[str] | None = None) -> None:
+    """Write ``report.md``; ``sections`` are extra parts (stability, wipe, optimised blade),
+    ``preface`` lines come right under the title (what a quick run left out)."""
     lines = ["# wiperrs demo: the paper's study on a grounded reference design", "",
+             *(preface or []),
              f"Run time {seconds:.1f} s. Figures and `results.json` (every number behind each "
              "verdict) are beside this file.", ""]
     lines += _summary(findings) + _reference_table()
@@ -123,5 +139,6 @@ def write_report(path: Path, *, findings: list[Finding], results: dict[str, Any]
     for extra in sections:
         lines += [*extra, ""]
     lines += _warnings(results)
-    lines += ["## Figures", ""] + [f"- [{p.name}]({p.name})" for p in files if p.suffix == ".png"]
+    lines += ["## Figures", ""] + [f"- [{p.name}]({p.name}): {CAPTIONS[p.name]}"
+                                  for p in files if p.suffix == ".png"]
     path.write_text("\n".join(lines) + "\n")

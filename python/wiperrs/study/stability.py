@@ -30,6 +30,9 @@ if TYPE_CHECKING:
 MAP_SPEEDS = tuple(np.round(np.linspace(0.6, 3.7, 16), 4))
 MAP_LOADS = tuple(np.round(np.linspace(6.0, 14.0, 9), 4))
 QUICK_MAP = (tuple(np.round(np.linspace(0.6, 3.7, 7), 4)), (6.0, 10.0, 14.0))
+#: Wipe angles of the linear stability through a wipe: the full study and ``--quick``.
+WIPE_ANGLES = 61
+QUICK_WIPE_ANGLES = 25
 #: Modes a study analysis reports (the rightmost).
 MODES = 8
 #: Modes within this growth rate of the rightmost (1/s) count as "nearly as lightly damped".
@@ -96,8 +99,8 @@ def stability_study(dyn: DynamicsStudy, contacts: ContactStudy, *,
         onset_omega=chatter.onset(d, "omega", (0.3, 3.7), tol=1e-4),
         map=chatter.map(d, {"omega": list(speeds), "load": list(loads)}, modes=4,
                         progress=False),
-        wipe=chatter.through_wipe(d, Surface.reference(), pattern, angles=25 if quick else 61,
-                                  modes=4))
+        wipe=chatter.through_wipe(d, Surface.reference(), pattern,
+                                  angles=QUICK_WIPE_ANGLES if quick else WIPE_ANGLES, modes=4))
 
 
 def _heel_share(st: Stability) -> float:
@@ -132,7 +135,7 @@ def _at(c: Cases) -> dict[str, str]:
         "curvature": _trend(k, "falls as curvature rises", "does not fall as curvature rises"),
         "attachment": _trend(a, "falls as the load moves towards the tip",
                              "does not fall as the load moves towards the tip"),
-        "heel": (f"the least stable mode is {heel:.3g}× larger in the heel's third than in the "
+        "heel": (f"the least stable mode is {_times(heel)} in the heel's third than in the "
                  f"tip's, {int(c.by_curvature[1].negative_damping_nodes.sum())} nodes "
                  "negatively damped"),
         "modes": (f"the single node has one mode ({c.single.dominant_frequency:.4g} Hz); the "
@@ -142,6 +145,16 @@ def _at(c: Cases) -> dict[str, str]:
                     f"{uf:.4g} 1/s: uniform friction is "
                     + ("the most stable" if uf < min(u, d) else "not the most stable")),
     }
+
+
+def _times(ratio: float) -> str:
+    """A ratio in words: ``3.2 times larger``, or its order of magnitude when huge (a mode
+    that is 5e9 times larger at the heel is, to a reader, absent at the tip)."""
+    if not np.isfinite(ratio):
+        return "infinitely larger"
+    if ratio < 1000.0:
+        return f"{ratio:.3g} times larger"
+    return f"about 10^{int(np.floor(np.log10(ratio)))} times larger (nil at the tip)"
 
 
 def linear_notes(st: StabilityStudy, omega: float) -> dict[int, str]:
@@ -210,7 +223,7 @@ def _shapes_figure(st: StabilityStudy) -> Any:
     if s.mode_shapes is not None:
         for j in range(min(3, s.mode_shapes.shape[0])):
             ax.plot(np.abs(s.mode_shapes[j]), lw=1.0,
-                    label=f"{s.frequency[j]:.4g} Hz, sigma {s.growth_rate[j]:.3g} 1/s")
+                    label=f"{s.frequency[j]:.4g} Hz, growth rate {s.growth_rate[j]:.3g} 1/s")
     bad = np.flatnonzero(s.negative_damping_nodes)
     if bad.size:
         ax.axvspan(bad[0], bad[-1], color="#d62728", alpha=0.12, lw=0,

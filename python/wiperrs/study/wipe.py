@@ -50,6 +50,10 @@ def _run_figure(run: Any, seconds: float) -> Any:
         a1.plot(t, x[:, k] * 1e3, lw=0.6, color=colour, label=name)
     for i, r in enumerate(run.reversals):
         a1.axvline(r, color="0.5", lw=0.6, ls="--", label="reversal" if i == 0 else None)
+    flip = 1e3 * reference.LIP_FLIP_TRAVEL
+    for sign in (1, -1):  # the lip flips over beyond this travel (the model's validity)
+        a1.axhline(sign * flip, color="k", lw=0.8, ls=":",
+                   label=f"flip-over ({flip:g} mm)" if sign > 0 else None)
     a1.set_ylabel("displacement from the lip's rest (mm)")
     legend_outside(a1)
     a1.set_title(f"{seconds:g} s of wiping, {ARC_DEGREES:g}° at {CYCLES_PER_MINUTE:g} "

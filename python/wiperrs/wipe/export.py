@@ -49,7 +49,9 @@ def dataset(run: WipeRun) -> Any:
     ds.attrs.update({"design_toml": design_toml(run.config),
                      "warnings": json.dumps(list(warnings))})
     if any(hasattr(v.data, "dask") for v in ds.variables.values()):
-        ds = ds.chunk({"time": TIME_CHUNK})  # uniform chunks (zarr needs them); still lazy
+        # Uniform chunks (zarr needs them; the store's follow its chunks): TIME_CHUNK samples
+        # along time, one chunk along the rest (strokes, frequencies). Still lazy.
+        ds = ds.chunk({dim: TIME_CHUNK if dim == "time" else -1 for dim in ds.dims})
     return ds
 
 
@@ -77,8 +79,8 @@ def to_zarr(run: WipeRun, path: str | os.PathLike[str]) -> Path:
         raise ImportError("WipeRun.to_zarr needs zarr: pip install 'wiperrs[zarr]'") from exc
     out = Path(path)
     ds = dataset(run)
-    if not any(hasattr(v.data, "dask") for v in ds.variables.values()):
-        ds = ds.chunk({"time": TIME_CHUNK})
+    if not any(hasattr(v.data, "dask") for v in ds.variables.values()):  # in memory
+        ds = ds.chunk({dim: TIME_CHUNK if dim == "time" else -1 for dim in ds.dims})
     # zarr compresses every chunk by default (Zstd); no consolidated metadata (not in the
     # Zarr 3 format): open with xarray.open_zarr(path, consolidated=False)
     ds.to_zarr(out, mode="w", consolidated=False)

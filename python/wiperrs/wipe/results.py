@@ -445,15 +445,18 @@ class WipeRun:
         top = db.max()
         mesh = ax.pcolormesh(tt, f, db, shading="nearest", cmap="viridis",
                              vmin=top - 80.0, vmax=top)
-        ax.figure.colorbar(mesh, ax=ax, label="PSD of x (dB re 1 m²/Hz)")
+        ax.figure.colorbar(mesh, ax=ax, label="PSD of x (dB re 1 m²/Hz)", pad=0.01)
         lo = tt[0] - 0.5 * nperseg / self.sample_rate
         hi = tt[-1] + 0.5 * nperseg / self.sample_rate
         half = self.pattern.outer_reversal_phase
         for tr in self.pattern.reversals(hi, t_start=max(lo, 0.0)):
             outer = abs(math.fmod(tr, self.pattern.period) - half) < 1e-9
             ax.axvline(tr, color="w", ls="--", lw=0.8)
+            # At the window's ends the label leans inwards, not cut in half by the edge.
+            edge = 0.02 * (hi - lo)
+            align = "left" if tr - lo < edge else "right" if hi - tr < edge else "center"
             ax.text(tr, f[-1] if f_max is None else f_max, "out" if outer else "in",
-                    color="w", ha="center", va="top", fontsize=8)
+                    color="w", ha=align, va="top", fontsize=8)
         if f_max is not None:
             ax.set_ylim(0.0, positive("f_max", f_max))
         ax.set_xlabel("time (s)")
