@@ -66,7 +66,7 @@ class Substitution:
 
 SUBSTITUTIONS = (
     Substitution(
-        'python3 -m venv .venv && .venv/bin/pip install -e ".[test]" && .venv/bin/wiperrs demo',
+        'python3 -m venv .venv && .venv/bin/pip install -e ".[test]" && .venv/bin/wiperrs demo;',
         None,
         "the from-a-clone install: .ci/run installs the wheel it built instead (one Rust "
         "build), and the demo runs below; checked by hand in a fresh clone",

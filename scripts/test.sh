@@ -17,6 +17,11 @@ fi
 # shellcheck disable=SC1091
 . "$venv/bin/activate"
 if ! python -c "import wiperrs._core" 2>/dev/null; then
+    if ! command -v cargo >/dev/null; then  # pip would try a rustup download and fail at length
+        echo "test.sh: wiperrs is not installed and building it needs Rust: install cargo" \
+             "(https://rustup.rs) or pip install the wheel into $venv" >&2
+        exit 1
+    fi
     echo "test.sh: installing wiperrs into $venv (builds the Rust extension: a few minutes)" >&2
     python -m pip install --quiet --upgrade pip
     python -m pip install --quiet -e ".[test]"

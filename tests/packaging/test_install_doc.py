@@ -21,3 +21,17 @@ def test_the_install_page_names_every_dependency_and_extra() -> None:
     assert listed == {_name(r) for r in project["dependencies"]}
     extras = set(re.findall(r"^\| `([\w-]+)` \|", page, flags=re.M))
     assert extras == set(project["optional-dependencies"])
+
+
+def test_the_clone_install_says_in_one_line_that_it_needs_cargo(tmp_path: Path) -> None:
+    import os
+    import subprocess
+
+    command = next(line for line in (ROOT / "README.md").read_text().splitlines()
+                   if line.startswith("if command -v cargo"))
+    path = os.pathsep.join(d for d in os.environ["PATH"].split(os.pathsep)
+                           if d and not (Path(d) / "cargo").exists())
+    proc = subprocess.run(["bash", "-c", command], cwd=tmp_path, capture_output=True, text=True,
+                          env={**os.environ, "PATH": path}, timeout=30)
+    assert proc.returncode != 0 and not (tmp_path / ".venv").exists()
+    assert proc.stderr.strip().count("\n") == 0 and "install cargo" in proc.stderr

@@ -22,3 +22,17 @@ def test_the_quick_note_names_what_the_quick_run_shortened() -> None:
     note = demo.quick_note()[0]
     assert f"{demo.QUICK_SECONDS:g} s instead of {demo.FULL_SECONDS:g} s" in note
     assert f"{stability.QUICK_WIPE_ANGLES} wipe angles" in note
+
+
+def test_a_text_off_the_canvas_is_found_and_ticks_beyond_the_view_are_not() -> None:
+    import matplotlib.pyplot as plt
+
+    from wiperrs._common.style import figure, texts_outside
+
+    fig, ax = figure()
+    ax.plot([0.0, 1.0], [0.0, 1.0])
+    assert texts_outside(fig) == []
+    ax.text(1.2, 0.5, "beyond the right edge", transform=ax.transAxes)
+    fig.suptitle("x" * 400)
+    assert sorted(texts_outside(fig)) == ["beyond the right edge", "x" * 400]
+    plt.close(fig)

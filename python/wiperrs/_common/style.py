@@ -16,6 +16,9 @@ if TYPE_CHECKING:
 CASE_COLOURS = ("#0072B2", "#009E73", "#D55E00")
 EXTRA_COLOURS = {"single": "#CC79A7", "uniform load": "#E69F00", "uniform friction": "#56B4E9",
                  "optimised": "#000000", "reference": "#009E73"}
+#: The whole Okabe–Ito palette (black last), the colour cycle of every study figure.
+OKABE_ITO = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#F0E442",
+             "#000000")
 #: Two-colour map of a verdict grid: blue where a finding holds, orange where it does not.
 VERDICT_COLOURS = ("#E69F00", "#0072B2")
 #: Line styles that keep coinciding curves visible (each drawn over the previous one).
@@ -28,9 +31,13 @@ def figure(rows: int = 1, cols: int = 1, *, height: float = 3.6, width: float | 
            **kwargs: Any) -> tuple[Figure, Any]:
     """A figure with constrained layout (labels and legends stay inside when saved)."""
     import matplotlib.pyplot as plt
+    import numpy as np
 
     w = width if width is not None else (WIDTH if cols == 1 else WIDE)
-    return plt.subplots(rows, cols, figsize=(w, height), layout="constrained", **kwargs)
+    fig, axes = plt.subplots(rows, cols, figsize=(w, height), layout="constrained", **kwargs)
+    for ax in np.atleast_1d(axes).ravel():  # lines without a colour of their own: Okabe–Ito
+        ax.set_prop_cycle(color=list(OKABE_ITO))
+    return fig, axes
 
 
 def save(fig: Figure, path: Path, files: list[Path]) -> None:
@@ -66,18 +73,26 @@ def coincide(curves: list[Any], rtol: float = 0.01) -> bool:
     return all(float(np.max(np.abs(a - arrays[0]))) <= rtol * scale for a in arrays[1:])
 
 
+def _drawn_tick_labels(axis: Any) -> list[Any]:
+    """The tick labels an axis draws: those of the ticks inside its view (the locator also
+    makes one beyond each end, which is never drawn)."""
+    lo, hi = sorted(axis.get_view_interval())
+    slack = 1e-9 * (hi - lo)
+    return [label for tick, loc in zip(axis.get_major_ticks(), axis.get_majorticklocs(),
+                                       strict=False)
+            if lo - slack <= loc <= hi + slack for label in (tick.label1, tick.label2)]
+
+
 def texts_outside(fig: Figure) -> list[str]:
     """The drawn texts of a figure (titles, axis and tick labels, annotations, legends) that
     reach outside its canvas: cut off in the saved picture."""
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     box = fig.bbox
-    texts: list[Any] = [*fig.texts, *(leg for leg in fig.legends)]
-    if fig._suptitle is not None:
-        texts.append(fig._suptitle)
+    texts: list[Any] = [*fig.texts, *fig.legends]  # fig.texts holds the suptitle too
     for ax in fig.axes:
         texts += [ax.title, ax.xaxis.label, ax.yaxis.label, *ax.texts,
-                  *ax.get_xticklabels(), *ax.get_yticklabels()]
+                  *_drawn_tick_labels(ax.xaxis), *_drawn_tick_labels(ax.yaxis)]
         if ax.get_legend() is not None:
             texts.append(ax.get_legend())
     out = []

@@ -123,7 +123,7 @@ class Stability:
         fig, (a1, a2) = figure(1, 2)
         k = min(modes, self.growth_rate.size)
         a1.scatter(self.frequency[:k], self.growth_rate[:k], s=18,
-                   c=np.where(self.growth_rate[:k] > 0, "#d62728", "#1f77b4"))
+                   c=np.where(self.growth_rate[:k] > 0, "#D55E00", "#0072B2"))
         a1.axhline(0.0, color="0.4", lw=0.8)
         a1.set_xlabel("frequency (Hz)")
         a1.set_ylabel("growth rate sigma (1/s)")
@@ -143,7 +143,7 @@ class Stability:
         ax.plot(node, shape.imag, color="#ff7f0e", lw=0.8, label="imaginary part")
         bad = np.flatnonzero(self.negative_damping_nodes)
         if bad.size:
-            ax.axvspan(bad[0], bad[-1], color="#d62728", alpha=0.12, lw=0,
+            ax.axvspan(bad[0], bad[-1], color="0.85", lw=0,
                        label="negatively damped nodes")
         ax.set_xlabel("node (0 = heel)")
         ax.set_ylabel("mode shape (largest = 1)")

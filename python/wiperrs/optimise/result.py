@@ -103,7 +103,7 @@ class BladeOptimum:
         picks = sorted({0, len(self.cases) // 2, len(self.cases) - 1})
         mu = [np.asarray(self.design.friction.mu(abs(w) * self.blade.radius))
               for w in self.omega]
-        for k, colour in zip(picks, ("C0", "C1", "C2"), strict=False):
+        for k, colour in zip(picks, style.CASE_COLOURS, strict=False):
             for contact, line, when in ((self.before, ":", "before"),
                                         (self.after, "-", "after")):
                 axes[0, 0].plot(s, contact.pressure[k], line, color=colour,
@@ -116,16 +116,17 @@ class BladeOptimum:
         axes[0, 0].legend(fontsize=7)
         base = self.before.blade
         axes[1, 0].plot(s, base.precurvature_array(), ":", color="0.3", label="before")
-        axes[1, 0].plot(s, self.blade.precurvature_array(), "-", color="C3", label="after")
+        axes[1, 0].plot(s, self.blade.precurvature_array(), "-", color=style.OKABE_ITO[5],
+                        label="after")
         axes[1, 0].set(xlabel="position from heel s (m)", ylabel="pre-curvature (1/m)",
                        title="Design profile")
         axes[1, 0].legend(fontsize=7)
         if "ei" in self.variables:
             twin = axes[1, 0].twinx()
             mid = 0.5 * (s[1:] + s[:-1])
-            twin.plot(mid, base.ei_array(), ":", color="C4")
-            twin.plot(mid, self.blade.ei_array(), "-", color="C4")
-            twin.set_ylabel("backbone EI (N m²)", color="C4")
+            twin.plot(mid, base.ei_array(), ":", color=style.OKABE_ITO[3])
+            twin.plot(mid, self.blade.ei_array(), "-", color=style.OKABE_ITO[3])
+            twin.set_ylabel("backbone EI (N m²)", color=style.OKABE_ITO[3])
         axes[1, 1].semilogy(np.arange(self.history.size), np.maximum(self.history, 1e-16),
                             "o-", ms=3)
         axes[1, 1].set(xlabel="iteration", ylabel=f"objective: {self.objective_name}",

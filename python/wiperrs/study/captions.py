@@ -5,12 +5,14 @@ from __future__ import annotations
 CAPTIONS = {
     "fig06_contact_by_curvature.png":
         "lip pressure along the blade on the three screen curvatures: the more curved the "
-        "screen, the more the load gathers under the connector and the ends lift",
+        "screen, the more pressure under the connector and the less at heel and tip "
+        "(finding 1)",
     "fig07_contact_by_load.png":
-        "lip pressure at the three arm loads: a heavier load spreads the pressure to the ends",
+        "lip pressure at the three arm loads: a heavier load raises the pressure under the "
+        "connector, a lighter one leaves heel and tip carrying more (finding 4)",
     "fig08_load_vs_curvature.png":
-        "per unit load, changing the load is not the same as changing the curvature: the "
-        "difference is what finding 4 is about",
+        "per unit load, a load change against a curvature change: the two are not "
+        "equivalent, and where along the blade they differ (finding 4)",
     "fig09_contact_by_attachment.png":
         "pressure with the attachment towards the heel or the tip: the peak follows the "
         "connector (bars: each case's connector)",

@@ -104,7 +104,7 @@ def _spectra(ax: Any, responses: list[Response], labels: list[str],
         f = r.spectrum.frequency
         keep = f <= F_MAX
         curves.append(1e6 * r.spectrum.amplitude[keep])
-        ax.plot(f[keep], curves[-1], color=colour, lw=1.6 - 0.4 * (i % 3),
+        ax.plot(f[keep], curves[-1], color=colour, lw=(2.4, 1.6, 1.4)[i % 3],
                 ls=STYLES[i % len(STYLES)], label=label)
     ax.set_xlim(0.0, F_MAX)
     ax.set_ylim(bottom=0.0)
@@ -112,6 +112,10 @@ def _spectra(ax: Any, responses: list[Response], labels: list[str],
     same = len(curves) > 1 and coincide(curves)
     if same:
         _note(ax, "the curves coincide (within 1 %)")
+    elif len(curves) > 1:
+        gap = max(float(np.max(np.abs(c - curves[0]))) for c in curves[1:])
+        _note(ax, f"largest difference: {100 * gap / max(float(np.max(c)) for c in curves):.2g} "
+                  "% of the peak")
     return same
 
 
@@ -162,16 +166,20 @@ def fig13_single(st: DynamicsStudy) -> Any:
     a1.legend(loc="lower right", fontsize="small")
     if chain_x.shape == single_x.shape and coincide([chain_x, single_x]):
         _note(a1, "the curves coincide (within 1 %)")
-    for r, label, colour, lw in ((chain, "chain, centre node", "0.55", 2.2),
-                                 (st.single, "single node", EXTRA_COLOURS["single"], 1.0)):
+    spectra = []
+    for r, label, colour, lw, ls in ((chain, "chain, centre node", "0.55", 2.2, "-"),
+                                     (st.single, "single node", EXTRA_COLOURS["single"], 1.0,
+                                      "--")):
         f = r.spectrum.frequency
         keep = f <= F_MAX
-        a2.plot(f[keep], 1e3 * r.spectrum.node_amplitude[keep, r.node("centre")], color=colour,
-                lw=lw, label=label)
+        spectra.append(1e6 * r.spectrum.node_amplitude[keep, r.node("centre")])
+        a2.plot(f[keep], spectra[-1], color=colour, lw=lw, ls=ls, label=label)
     a2.set_xlim(0.0, F_MAX)
     a2.set_ylim(bottom=0.0)
     a2.set_xlabel("frequency (Hz)")
-    a2.set_ylabel("amplitude at the centre (mm)")
+    a2.set_ylabel("amplitude at the centre (µm)")
+    if spectra[0].shape == spectra[1].shape and coincide(spectra):
+        _note(a2, "the curves coincide (within 1 %)")
     a2.legend(loc="upper right", fontsize="small")
     fig.suptitle("Single mass–spring–damper against the 308-node chain, at the centre point")
     return fig
@@ -208,7 +216,7 @@ def fig17_design_aim(st: DynamicsStudy) -> Any:
     fig, axes = figure(1, 3, height=3.4, width=12.0)
     for i, (label, r, colour) in enumerate(rows):
         force = np.asarray(r.sim.normal_force)
-        style = {"color": colour, "ls": STYLES[i], "lw": 2.0 - 0.5 * i, "label": label}
+        style = {"color": colour, "ls": STYLES[i], "lw": (2.4, 1.6, 1.4)[i], "label": label}
         axes[0].plot(d.blade.s, force / w, **style)
         axes[1].plot(d.blade.s, mu * force / w, **style)
         axes[2].plot(d.blade.s, 1e3 * r.peak_to_peak, **style)
@@ -220,6 +228,10 @@ def fig17_design_aim(st: DynamicsStudy) -> Any:
         ax.set_ylim(bottom=0.0)
     for ax in axes:
         ax.legend(loc="lower center", fontsize="x-small")
+    pressures = [np.asarray(r.sim.normal_force) / w for _, r, _ in rows[:2]]
+    if coincide(pressures):
+        _note(axes[0], "the contact distribution is uniform here:\nits curves and the "
+                       "uniform load's coincide")
     fig.suptitle("Uniform load or uniform friction force: the paper's design aim, simulated")
     return fig
 

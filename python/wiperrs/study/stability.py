@@ -226,7 +226,7 @@ def _shapes_figure(st: StabilityStudy) -> Any:
                     label=f"{s.frequency[j]:.4g} Hz, growth rate {s.growth_rate[j]:.3g} 1/s")
     bad = np.flatnonzero(s.negative_damping_nodes)
     if bad.size:
-        ax.axvspan(bad[0], bad[-1], color="#d62728", alpha=0.12, lw=0,
+        ax.axvspan(bad[0], bad[-1], color="0.85", lw=0,
                    label="negatively damped nodes")
     ax.set_xlabel("node (0 = heel)")
     ax.set_ylabel("|mode shape| (largest = 1)")

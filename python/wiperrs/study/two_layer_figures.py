@@ -23,7 +23,7 @@ F_MAX = 1000.0
 SHAPES = 6
 #: Floor of the log amplitude axis, relative to the highest peak drawn.
 FLOOR = 1e-5
-LIP_COLOUR = "#d62728"
+LIP_COLOUR = "#D55E00"
 MODE_COLOUR = "0.45"
 
 

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .. import reference, validity
-from .._common.style import CASE_COLOURS, figure, legend_outside, save
+from .._common.style import CASE_COLOURS, figure, save
 from ..contact.surface import Surface
 from ..design import Design
 from ..wipe.arc import contact_through_arc
@@ -55,8 +55,11 @@ def _run_figure(run: Any, seconds: float) -> Any:
         a1.axhline(sign * flip, color="k", lw=0.8, ls=":",
                    label=f"flip-over ({flip:g} mm)" if sign > 0 else None)
     a1.set_ylabel("displacement from the lip's rest (mm)")
-    legend_outside(a1)
-    a1.set_title(f"{seconds:g} s of wiping, {ARC_DEGREES:g}° at {CYCLES_PER_MINUTE:g} "
+    # The legend above the panel, not beside it: a right-hand column would push the
+    # spectrogram's colour bar away from its plot.
+    a1.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=5, fontsize="small",
+              frameon=False)
+    fig.suptitle(f"{seconds:g} s of wiping, {ARC_DEGREES:g}° at {CYCLES_PER_MINUTE:g} "
                  "cycles/min: friction flips at each reversal", fontsize="medium")
     run.plot_spectrogram(a2, f_max=300.0)
     a2.set_xlabel("time (s)")

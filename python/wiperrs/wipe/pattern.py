@@ -270,7 +270,7 @@ class WipePattern:
         t = np.linspace(0.0, cycles * self.period, 600)
         ax.plot(t, np.degrees(self.theta(t)), label="theta (deg)")
         ax2 = ax.twinx()
-        ax2.plot(t, self.omega(t), color="C1", label="omega (rad/s)")
+        ax2.plot(t, self.omega(t), color="#E69F00", label="omega (rad/s)")
         for tr in self.reversals(t[-1]):
             ax.axvline(tr, color="0.7", lw=0.8, ls="--")
         ax.set_xlabel("time (s)")

@@ -437,6 +437,7 @@ class WipeRun:
         """The spectrogram (dB) over the cycle, reversals marked (dashed lines; ``out`` /
         ``in`` at the outer and inner ends of the arc)."""
         import matplotlib.pyplot as plt
+        from matplotlib.patheffects import withStroke  # white labels readable off the mesh
 
         f, tt, psd = self.spectrogram(node, t_start=t_start, t_end=t_end, nperseg=nperseg)
         if ax is None:
@@ -456,7 +457,8 @@ class WipeRun:
             edge = 0.02 * (hi - lo)
             align = "left" if tr - lo < edge else "right" if hi - tr < edge else "center"
             ax.text(tr, f[-1] if f_max is None else f_max, "out" if outer else "in",
-                    color="w", ha=align, va="top", fontsize=8)
+                    color="w", ha=align, va="top", fontsize=8,
+                    path_effects=[withStroke(linewidth=2, foreground="k")])
         if f_max is not None:
             ax.set_ylim(0.0, positive("f_max", f_max))
         ax.set_xlabel("time (s)")
