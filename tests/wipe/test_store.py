@@ -142,9 +142,19 @@ def test_only_reductions_are_kept_when_asked(tmp_path: Path) -> None:
         r.spectrogram()
 
 
-def test_progress_bar_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_progress_bar_runs_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    import io
+    import sys
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    # A bar is drawn on a terminal only (tests/packaging/test_progress.py: none in a log).
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
     simulate_wipe(None, SURFACE, PATTERN, 0.4, chunk=0.1, progress=True, spectrum=False)
-    assert "wipe" in capsys.readouterr().err
+    assert "wipe" in terminal.getvalue()
 
 
 @pytest.mark.parametrize(
