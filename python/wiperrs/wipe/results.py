@@ -142,8 +142,8 @@ class WipeSpectrum:
 
     def __repr__(self) -> str:
         return (f"WipeSpectrum({self.s.size} nodes x {self.frequency.size} frequencies, "
-                f"{self.segments} segments of {self.nperseg} samples, peak "
-                f"{self.peak_frequency:.4g} Hz)")
+                f"{self.segments} segments of {self.nperseg} samples, highest above DC "
+                f"at {self.peak_frequency:.4g} Hz)")
 
     @property
     def peak_frequency(self) -> float:
@@ -152,6 +152,16 @@ class WipeSpectrum:
         if b.size == 0 or not np.any(np.isfinite(b)):
             return math.nan
         return float(self.frequency[1 + int(np.nanargmax(b))])
+
+    def peak_in(self, f_min: float, f_max: float | None = None) -> float:
+        """Frequency of the highest blade-average PSD with ``f_min <= f <= f_max`` (Hz; to
+        the Nyquist frequency by default); NaN when the band holds no finite value."""
+        top = math.inf if f_max is None else f_max
+        band = (self.frequency >= f_min) & (self.frequency <= top)
+        b = np.where(band, self.blade, np.nan)
+        if not np.any(np.isfinite(b)):
+            return math.nan
+        return float(self.frequency[int(np.nanargmax(b))])
 
     @property
     def blade(self) -> FloatArray:
@@ -172,6 +182,9 @@ class WipeSpectrum:
 
 
 Samples = FloatArray | StoredArray
+
+#: A WipeRun's summary searches its spectrum's peak above this many times the wipe frequency.
+SUMMARY_WIPE_HARMONICS = 5
 
 
 @dataclass(frozen=True, eq=False)
@@ -316,11 +329,21 @@ class WipeRun:
         if self.strokes is not None:
             parts.append(f"{len(self.strokes)} strokes")
         if self.spectrum is not None:
-            parts.append(f"spectrum peak {self.spectrum.peak_frequency:.4g} Hz "
-                         f"({self.spectrum.segments} segments)")
+            parts.append(self._spectrum_text(self.spectrum))
         if self.warnings:
             parts.append(f"{len(self.warnings)} validity warning(s): see .warnings")
         return "WipeRun(" + ", ".join(parts) + ")"
+
+    def _spectrum_text(self, spectrum: WipeSpectrum) -> str:
+        """The spectrum's peak above the wipe's own motion, with the band searched: below it
+        the displacement follows the wipe (its frequency and first harmonics), which would
+        hide the lip's modes."""
+        f_min = max(SUMMARY_WIPE_HARMONICS * self.pattern.frequency,
+                    2 * float(spectrum.frequency[1]) if spectrum.frequency.size > 1 else 0.0)
+        f_top = float(spectrum.frequency[-1]) if spectrum.frequency.size else 0.0
+        return (f"spectrum peak {spectrum.peak_in(f_min):.4g} Hz in {f_min:.3g} to "
+                f"{f_top:.4g} Hz (above {SUMMARY_WIPE_HARMONICS} x the wipe frequency; "
+                f"{spectrum.segments} segments)")
 
     def to_xarray(self) -> Any:
         """The run as an :class:`xarray.Dataset`: ``x``, ``v`` (m, m/s) over ``(time,
@@ -335,6 +358,27 @@ class WipeRun:
         from .xr import run_dataset
 
         return run_dataset(self)
+
+    def to_netcdf(self, path: str | os.PathLike[str]) -> Path:
+        """Write the run to a netCDF-4 file (through h5netcdf), chunked along time (1000
+        samples) and gzip-compressed; returns the path.
+
+        The dataset is :meth:`to_xarray`'s, with units on every variable and as attributes
+        the run's definition (``config``, JSON), its blade, lip, friction and run values as
+        TOML tables (``design_toml``) and its validity warnings (``warnings``, a JSON
+        list). From a store it streams, chunk by chunk: the run is never in memory whole.
+        Any netCDF reader opens it (``xarray.open_dataset(path)``), wiperrs not needed."""
+        from .export import to_netcdf
+
+        return to_netcdf(self, path)
+
+    def to_zarr(self, path: str | os.PathLike[str]) -> Path:
+        """Write the run to a Zarr store (a folder), chunked along time and compressed,
+        streaming as :meth:`to_netcdf` does, with the same attributes; returns the path.
+        Needs ``zarr`` (``pip install 'wiperrs[zarr]'``)."""
+        from .export import to_zarr
+
+        return to_zarr(self, path)
 
     @property
     def reversals(self) -> FloatArray:
@@ -406,6 +450,7 @@ class WipeRun:
         """The spectrogram (dB) over the cycle, reversals marked (dashed lines; ``out`` /
         ``in`` at the outer and inner ends of the arc)."""
         import matplotlib.pyplot as plt
+        from matplotlib.patheffects import withStroke  # white labels readable off the mesh
 
         f, tt, psd = self.spectrogram(node, t_start=t_start, t_end=t_end, nperseg=nperseg)
         if ax is None:
@@ -414,15 +459,19 @@ class WipeRun:
         top = db.max()
         mesh = ax.pcolormesh(tt, f, db, shading="nearest", cmap="viridis",
                              vmin=top - 80.0, vmax=top)
-        ax.figure.colorbar(mesh, ax=ax, label="PSD of x (dB re 1 m²/Hz)")
+        ax.figure.colorbar(mesh, ax=ax, label="PSD of x (dB re 1 m²/Hz)", pad=0.01)
         lo = tt[0] - 0.5 * nperseg / self.sample_rate
         hi = tt[-1] + 0.5 * nperseg / self.sample_rate
         half = self.pattern.outer_reversal_phase
         for tr in self.pattern.reversals(hi, t_start=max(lo, 0.0)):
             outer = abs(math.fmod(tr, self.pattern.period) - half) < 1e-9
             ax.axvline(tr, color="w", ls="--", lw=0.8)
+            # At the window's ends the label leans inwards, not cut in half by the edge.
+            edge = 0.02 * (hi - lo)
+            align = "left" if tr - lo < edge else "right" if hi - tr < edge else "center"
             ax.text(tr, f[-1] if f_max is None else f_max, "out" if outer else "in",
-                    color="w", ha="center", va="top", fontsize=8)
+                    color="w", ha=align, va="top", fontsize=8,
+                    path_effects=[withStroke(linewidth=2, foreground="k")])
         if f_max is not None:
             ax.set_ylim(0.0, positive("f_max", f_max))
         ax.set_xlabel("time (s)")
