@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from wiperrs import Surface, WipePattern, WipeRun, simulate_wipe
+from wiperrs.errors import ValidityWarning
 from wiperrs.wipe import export
 
 PATTERN = WipePattern(math.radians(90.0), 60.0)
@@ -23,8 +24,11 @@ PATTERN = WipePattern(math.radians(90.0), 60.0)
 def stored(tmp_path_factory: pytest.TempPathFactory) -> WipeRun:
     path = tmp_path_factory.mktemp("export") / "run.wipe"
     # 0.7 s chunks: the stored strokes come in uneven chunks too (zarr needs even ones).
-    return simulate_wipe(None, Surface.reference(), PATTERN, 2.2, store=path, progress=False,
-                         chunk=0.7)
+    # The paper's chain reverses its slip through the reversals (stick-slip beyond the
+    # linear lip): the run warns, and the exports must carry that warning.
+    with pytest.warns(ValidityWarning, match="simulate_wipe: slip reverses"):
+        return simulate_wipe(None, Surface.reference(), PATTERN, 2.2, store=path,
+                             progress=False, chunk=0.7)
 
 
 def test_the_export_dataset_is_lazy_and_uniformly_chunked(stored: WipeRun) -> None:
@@ -67,7 +71,8 @@ def test_attributes_round_trip(stored: WipeRun, tmp_path: Path) -> None:
         tables = tomllib.loads(back.attrs["design_toml"])
         assert tables["run"]["load"] == stored.config["load"]
         assert tables["blade"]["n_nodes"] == 308
-        assert json.loads(back.attrs["warnings"]) == list(getattr(stored, "warnings", ()))
+        assert stored.warnings  # something to carry
+        assert json.loads(back.attrs["warnings"]) == list(stored.warnings)
         assert back["psd"].attrs["units"] == "m2/Hz" and back["time"].attrs["units"] == "s"
 
 

@@ -12,6 +12,8 @@
 //! partial pivoting (LAPACK's gttrf), `Y = A^-1 B` (m solves), and the Schur complement
 //! `S = D - B^T Y` by dense LU with partial pivoting; `det P = det A det S`. O(n m^2) per
 //! point instead of the dense `O((n + m)^3)`.
+use std::sync::Arc;
+
 use nalgebra::DMatrix;
 
 use super::super::qep::C64;
@@ -38,8 +40,8 @@ pub(crate) struct Arrow {
     /// The tie per lip node (N s/m, N/m).
     tie_c: Vec<f64>,
     tie_k: Vec<f64>,
-    /// Mass-normalised shapes, mode-major (`m x n`).
-    phi: Vec<f64>,
+    /// Mass-normalised shapes, mode-major (`m x n`), shared with each factorisation.
+    phi: Arc<[f64]>,
     /// `D_q`, `K_q` row-major (`m x m`).
     dq: Vec<f64>,
     kq: Vec<f64>,
@@ -71,7 +73,7 @@ impl Arrow {
             kc: model.kc,
             tie_c: model.tie_c.clone(),
             tie_k: model.tie_k.clone(),
-            phi: body.modes.shapes.clone(),
+            phi: Arc::from(body.modes.shapes.as_slice()),
             dq: body.dq.clone(),
             kq: body.kq.clone(),
         })
@@ -285,6 +287,8 @@ impl Linear for Arrow {
 struct Tridiagonal {
     dl: Vec<C64>,
     d: Vec<C64>,
+    /// `1 / d` (the solves multiply: a complex division costs several multiplications).
+    inv: Vec<C64>,
     du: Vec<C64>,
     du2: Vec<C64>,
     swap: Vec<bool>,
@@ -322,9 +326,11 @@ impl Tridiagonal {
         for v in d.iter_mut().filter(|v| v.norm() == 0.0) {
             *v = C64::new(tiny, 0.0);
         }
+        let inv = d.iter().map(|v| v.inv()).collect();
         Tridiagonal {
             dl,
             d,
+            inv,
             du,
             du2,
             swap,
@@ -350,7 +356,7 @@ impl Tridiagonal {
             if i + 2 < n {
                 s -= self.du2[i] * b[i + 2];
             }
-            b[i] = s / self.d[i];
+            b[i] = s * self.inv[i];
         }
     }
 
@@ -434,15 +440,28 @@ impl DenseLu {
     }
 }
 
-/// `P(s)` of an [`Arrow`] factorised by blocks (module notes).
+/// `P(s)` of an [`Arrow`] factorised by blocks (module notes). `B = diag(beta) Phi^T` (the
+/// tie at `s` times the shapes) is kept as its two factors: the products with it are real
+/// dots of the shapes, half the work of complex ones.
 pub(crate) struct ArrowLu {
     a: Tridiagonal,
-    /// `B` and `Y = A^-1 B`, mode-major (`m x n`).
-    b: Vec<C64>,
+    beta: Vec<C64>,
+    phi: Arc<[f64]>,
+    /// `Y = A^-1 B`, mode-major (`m x n`).
     y: Vec<C64>,
     s: DenseLu,
     /// Largest entry moduli of `A(s)` and of `D(s)` (the blocks' scales).
     scale: (f64, f64),
+}
+
+/// `sum_i phi_i z_i`: a real row against a complex one.
+fn real_dot(phi: &[f64], z: &[C64]) -> C64 {
+    let (mut re, mut im) = (0.0, 0.0);
+    for (&f, c) in phi.iter().zip(z) {
+        re += f * c.re;
+        im += f * c.im;
+    }
+    C64::new(re, im)
 }
 
 impl ArrowLu {
@@ -450,7 +469,7 @@ impl ArrowLu {
         let (n, m) = (p.n, p.m);
         alloc::check(
             "modal factorisation",
-            2 * m * n + m * m + 6 * n,
+            m * n + m * m + 6 * n,
             16,
             "use fewer nodes",
         )?;
@@ -461,13 +480,20 @@ impl ArrowLu {
         let scale_a = diag.iter().fold(e.norm(), |a, v| a.max(v.norm()));
         let a = Tridiagonal::new(diag, e, tiny);
         let beta: Vec<C64> = (0..n).map(|i| -(s * p.tie_c[i] + p.tie_k[i])).collect();
-        let mut b = Vec::with_capacity(m * n);
+        let mut y = Vec::with_capacity(m * n);
         for k in 0..m {
-            b.extend(p.shape(k).iter().zip(&beta).map(|(&f, &t)| t * f));
+            y.extend(p.shape(k).iter().zip(&beta).map(|(&f, &t)| t * f));
         }
-        let mut y = b.clone();
-        for col in y.chunks_exact_mut(n.max(1)) {
+        // z_l = diag(beta) Y_l, so that (B^T Y)_kl = Phi_k . z_l.
+        let mut z = vec![C64::new(0.0, 0.0); m * n];
+        for (col, out) in y
+            .chunks_exact_mut(n.max(1))
+            .zip(z.chunks_exact_mut(n.max(1)))
+        {
             a.solve(col);
+            for ((o, v), b) in out.iter_mut().zip(col.iter()).zip(&beta) {
+                *o = v * b;
+            }
         }
         let mut schur = vec![C64::new(0.0, 0.0); m * m];
         let mut scale_d = 0.0_f64;
@@ -479,16 +505,15 @@ impl ArrowLu {
                 }
                 scale_d = scale_d.max(d.norm());
                 // B^T A^-1 B is symmetric (A is): one triangle, mirrored.
-                let bk = &b[k * n..(k + 1) * n];
-                let yl = &y[l * n..(l + 1) * n];
-                let dot: C64 = bk.iter().zip(yl).map(|(u, v)| u * v).sum();
+                let dot = real_dot(p.shape(k), &z[l * n..(l + 1) * n]);
                 schur[k * m + l] = d - dot;
                 schur[l * m + k] = d - dot;
             }
         }
         Ok(ArrowLu {
             a,
-            b,
+            beta,
+            phi: Arc::clone(&p.phi),
             y,
             s: DenseLu::new(schur, m, tiny),
             scale: (scale_a, scale_d),
@@ -501,10 +526,9 @@ impl Factor for ArrowLu {
         let n = self.a.d.len();
         let (f, g) = rhs.split_at_mut(n);
         self.a.solve(f);
-        let m = g.len();
-        for k in 0..m {
-            let bk = &self.b[k * n..(k + 1) * n];
-            g[k] -= bk.iter().zip(f.iter()).map(|(u, v)| u * v).sum::<C64>();
+        let w: Vec<C64> = f.iter().zip(&self.beta).map(|(u, b)| u * b).collect();
+        for (k, gk) in g.iter_mut().enumerate() {
+            *gk -= real_dot(&self.phi[k * n..(k + 1) * n], &w);
         }
         self.s.solve(g);
         for (k, &qk) in g.iter().enumerate() {
