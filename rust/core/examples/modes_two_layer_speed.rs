@@ -1,14 +1,13 @@
 //! Timing of the two-layer blade's linear stability at 308 nodes (the reference blade's
 //! mesh): the 6 rightmost modes, and every eigenvalue (the dense solve), median of a few
 //! runs. Run: `cargo run -p wiperrs-core --release --example modes_two_layer_speed`.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
 use std::time::Instant;
 
 use wiperrs_core::{
     analyse_two_layer, Body, BodyParams, FrictionLaw, LipParams, ModesOptions, Sliding, Which,
 };
 
-fn main() {
+fn main() -> Result<(), wiperrs_core::Error> {
     let n = 308;
     let length = 0.65;
     let ds = length / (n - 1) as f64;
@@ -63,14 +62,15 @@ fn main() {
                 shapes: true,
             };
             let mut times = Vec::new();
-            let mut last = None;
-            for _ in 0..runs {
+            let t = Instant::now();
+            let s = analyse_two_layer(&problem, body, &options, None)?;
+            times.push(t.elapsed().as_secs_f64());
+            for _ in 1..runs {
                 let t = Instant::now();
-                last = Some(analyse_two_layer(&problem, body, &options, None).unwrap());
+                analyse_two_layer(&problem, body, &options, None)?;
                 times.push(t.elapsed().as_secs_f64());
             }
             times.sort_by(f64::total_cmp);
-            let s = last.unwrap();
             println!(
                 "cutoff {:6} Hz, omega {omega:4} rad/s, {name:11}: {:8.2} ms  solver {:?}, \
                  certified {}, sigma_max {:.4} 1/s at {:.4} Hz",
@@ -83,4 +83,5 @@ fn main() {
             );
         }
     }
+    Ok(())
 }

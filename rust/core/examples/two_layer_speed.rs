@@ -1,13 +1,12 @@
 //! Cost per node-step of the two-layer RK4 against the chain's, same machine, same forces:
 //! `cargo run --release --example two_layer_speed [nodes] [cutoff_hz]`.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
 use std::time::Instant;
 use wiperrs_core::*;
 
-fn main() {
+fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let n: usize = args.get(1).map_or(308, |a| a.parse().unwrap());
-    let cutoff: f64 = args.get(2).map_or(5000.0, |a| a.parse().unwrap());
+    let n: usize = args.get(1).map_or(Ok(308), |a| a.parse())?;
+    let cutoff: f64 = args.get(2).map_or(Ok(5000.0), |a| a.parse())?;
     let ds = 0.65 / (n - 1) as f64;
     let lip = LipParams {
         mass: 2.6e-3,
@@ -50,14 +49,15 @@ fn main() {
         if label == "chain" {
             p.body = None;
         }
-        let _ = simulate(&p, &o).unwrap();
+        simulate(&p, &o)?;
         let t0 = Instant::now();
         let reps = 5;
         let mut modes = 0;
         for _ in 0..reps {
-            modes = simulate(&p, &o).unwrap().body_modes;
+            modes = simulate(&p, &o)?.body_modes;
         }
         let ns = t0.elapsed().as_secs_f64() / reps as f64 / (2e4 * n as f64) * 1e9;
         println!("{label}: {ns:.2} ns per node-step ({modes} body modes, {n} nodes)");
     }
+    Ok(())
 }
